@@ -1,0 +1,119 @@
+"""The scene's node transforms equal tacan_core's solution (no browser needed)."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+tacan_core = pytest.importorskip("tacan_core")
+from tacan_core import SCENARIOS, Mast, ShipState, reference_state, ship_state, solve  # noqa: E402
+
+from web import transforms as tf  # noqa: E402
+
+TOL = 1e-9
+
+
+def _solve_scenario(sc, t, **over):
+    ship = ship_state(sc.track, sc.motion, t)
+    target = sc.target.at(t)
+    reference = None if over.get("translation", sc.translation) else reference_state(sc.track)
+    sol = solve(sc.mast, ship, target, lever_arm=over.get("lever_arm", sc.lever_arm),
+                model=over.get("model", sc.model), reference=reference)
+    return ship, target, sol
+
+
+def _check(mast, ship, target, sol):
+    poses = tf.scene_poses(mast, ship, sol, target)
+    antenna = tf.world_transform(poses, "antenna")
+    platform = tf.world_transform(poses, "platform")
+    np.testing.assert_allclose(antenna[:3, :3] @ [1.0, 0.0, 0.0], np.asarray(sol.boresight).reshape(3), atol=TOL)
+    np.testing.assert_allclose(platform[:3, 3], np.asarray(sol.true_platform_centre).reshape(3), atol=TOL)
+    # the antenna sits at the platform centre, the rings turn about it
+    np.testing.assert_allclose(antenna[:3, 3], np.asarray(sol.true_platform_centre).reshape(3), atol=TOL)
+    # the heading frame sits at h
+    np.testing.assert_allclose(tf.world_transform(poses, "heading")[:3, 3],
+                               np.asarray(ship.position).reshape(3), atol=TOL)
+    return poses
+
+
+@pytest.mark.parametrize("name", sorted(SCENARIOS))
+@pytest.mark.parametrize("t", [0.0, 0.37, 1.9, 4.25, 7.7])
+def test_scene_matches_solution_for_scenarios(name, t):
+    sc = SCENARIOS[name]
+    ship, target, sol = _solve_scenario(sc, t)
+    poses = _check(sc.mast, ship, target, sol)
+    assert poses.alpha == pytest.approx(float(sol.alpha), abs=TOL)
+    assert poses.pointing_error == pytest.approx(float(sol.pointing_error), abs=TOL)
+
+
+@pytest.mark.parametrize("over", [dict(lever_arm=False), dict(translation=False), dict(model="paper"),
+                                  dict(lever_arm=False, model="paper")])
+def test_scene_matches_solution_uncompensated(over):
+    sc = SCENARIOS["paper-case-1"]
+    for t in (0.5, 2.3, 5.1):
+        ship, target, sol = _solve_scenario(sc, t, **over)
+        _check(sc.mast, ship, target, sol)
+
+
+def test_random_attitudes_and_masts():
+    rng = np.random.default_rng(4)
+    for _ in range(300):
+        mast = Mast(rng.uniform(0, 120), rng.uniform(-math.pi, math.pi), rng.uniform(0, 60))
+        ship = ShipState(rng.uniform(-1000, 1000, 3), rng.uniform(-math.pi, math.pi),
+                         rng.uniform(-1.2, 1.2), rng.uniform(-0.8, 0.8), rng.uniform(-math.pi, math.pi))
+        target = rng.uniform(-5000, 5000, 3)
+        sol = solve(mast, ship, target)
+        _check(mast, ship, target, sol)
+
+
+def test_node_quaternions_are_the_transposed_passive_matrices():
+    rng = np.random.default_rng(7)
+    sc = SCENARIOS["paper-case-1"]
+    ship, target, sol = _solve_scenario(sc, 1.3)
+    poses = tf.scene_poses(sc.mast, ship, sol, target)
+    K, phi, th, psi = (float(x) for x in (ship.heading, ship.roll, ship.pitch, ship.yaw))
+    T1 = tf.rx_passive(phi) @ tf.ry_passive(th) @ tf.rz_passive(psi)
+    T = tf.ry_passive(float(sol.beta)) @ tf.rx_passive(float(sol.gamma)) @ tf.rz_passive(float(sol.alpha))
+    np.testing.assert_allclose(tf.wxyz_to_matrix(poses.heading.wxyz), tf.rz_passive(K).T, atol=TOL)
+    np.testing.assert_allclose(tf.wxyz_to_matrix(poses.ship.wxyz), T1.T, atol=TOL)
+    gimbal = (tf.wxyz_to_matrix(poses.azimuth.wxyz) @ tf.wxyz_to_matrix(poses.cross_level.wxyz)
+              @ tf.wxyz_to_matrix(poses.elevation.wxyz))
+    np.testing.assert_allclose(gimbal, T.T, atol=TOL)
+    # quaternion helpers round-trip
+    for _ in range(200):
+        q = rng.normal(size=4)
+        q /= np.linalg.norm(q)
+        q = -q if q[0] < 0 else q
+        np.testing.assert_allclose(tf.matrix_to_wxyz(tf.wxyz_to_matrix(q)), q, atol=1e-12)
+
+
+def test_mast_vector_matches_core_for_level_ship():
+    """With the ship level and unturned, the true platform centre is h + r."""
+    mast = Mast(50.0, math.pi / 3, 30.0)
+    ship = ShipState(np.array([200.0, 100.0, -2.0]))
+    sol = solve(mast, ship, np.array([1000.0, 500.0, -150.0]))
+    np.testing.assert_allclose(np.asarray(sol.true_platform_centre), ship.position + tf.mast_vector(mast), atol=TOL)
+
+
+def test_scene_handles_carry_the_poses():
+    """The transforms the viewer actually sets on the viser nodes equal the solution."""
+    viewer_mod = pytest.importorskip("web.viewer")
+    viewer = viewer_mod.start_viewer(host="127.0.0.1", port=0, scenario="paper-case-1", autoplay=False)
+    try:
+        viewer.set_time(2.7)
+        viewer.render_now()
+        st = viewer.state.snapshot()
+        sc = dataclasses.replace(SCENARIOS["paper-case-1"])
+        ship, target, sol = _solve_scenario(sc, 2.7)
+        chain = [viewer.scene.node(name) for name in tf.CHAIN]
+        poses = [tf.Pose(np.asarray(h.position, float), np.asarray(h.wxyz, float)) for h in chain]
+        world = tf.compose(poses)
+        # viser stores float64 handles; compare to the core to 1e-9
+        np.testing.assert_allclose(world[:3, :3] @ [1.0, 0.0, 0.0], np.asarray(sol.boresight), atol=TOL)
+        np.testing.assert_allclose(world[:3, 3], np.asarray(sol.true_platform_centre), atol=TOL)
+        assert st.t == pytest.approx(2.7)
+    finally:
+        viewer.stop()
