@@ -1,0 +1,363 @@
+"""``solve``: command angles, gimbal angles and pointing error for ship states.
+
+The solver validates the inputs, evaluates the chosen model (``exact.py`` or the printed
+``paper.py``) for the state the command is computed for, and then measures the result on
+the *true* geometry: the boresight that the commanded α, γ, β give with the true
+attitude, against the true line of sight from the true platform centre.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from . import exact, paper
+from ._xp import ARRAY, SCALAR
+from .geometry import Mast, ShipState, as_float_array, as_vector_array
+
+__all__ = ["MODELS", "MIN_RANGE_M", "Solution", "SolutionFlags", "solve"]
+
+#: The models ``solve`` knows: the consistent one and the paper's printed one.
+MODELS = ("exact", "paper")
+#: A target closer than this to the platform centre [m] has no direction: ValueError.
+MIN_RANGE_M = 1e-6
+
+
+@dataclass(slots=True)
+class SolutionFlags:
+    """Per-sample singularity flags, each a bool array of the solution's shape.
+
+    zenith
+        The line of sight is vertical (target at the zenith or nadir of the platform):
+        the azimuth Ψk is undefined and set to 0; the boresight is still exact.
+    gimbal_lock
+        cos γ < ``exact.GIMBAL_LOCK_COS`` (|γ| within about 1e-9 rad of 90°): α and β
+        turn about the same axis, α is set to 0 and β takes the whole rotation.
+    """
+
+    zenith: Any
+    gimbal_lock: Any
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"zenith": self.zenith, "gimbal_lock": self.gimbal_lock}
+
+
+@dataclass(slots=True)
+class Solution:
+    """What ``solve`` returns. Shapes: ``S`` is the broadcast shape of the inputs.
+
+    Attributes
+    ----------
+    azimuth, elevation : shape S
+        Command angles Ψk (from the bow, toward starboard) and βk (up) [rad].
+    alpha, gamma, beta : shape S
+        Gimbal angles [rad]: α about the deck normal, γ cross-level, β elevation.
+    platform_centre : shape S + (3,)
+        The platform centre f [m, NED] that the model computed the command for.
+    true_platform_centre : shape S + (3,)
+        Where f really is: h plus the ship's rotation of the mast [m, NED].
+    range : shape S
+        Distance from the true platform centre to the target [m].
+    pointing_error : shape S
+        Angle [rad] between the realised boresight and the true line of sight.
+    boresight, line_of_sight : shape S + (3,)
+        Unit vectors [NED] of the realised boresight and of the true line of sight.
+    flags : SolutionFlags
+    """
+
+    azimuth: Any
+    elevation: Any
+    alpha: Any
+    gamma: Any
+    beta: Any
+    platform_centre: np.ndarray
+    true_platform_centre: np.ndarray
+    range: Any
+    pointing_error: Any
+    boresight: np.ndarray
+    line_of_sight: np.ndarray
+    flags: SolutionFlags
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        return np.shape(self.azimuth)
+
+
+def _command_state(ship: ShipState, reference: ShipState | None):
+    """Position and heading the command is computed for (the reference, if any)."""
+    return (ship.position, ship.heading) if reference is None else \
+        (reference.position, reference.heading)
+
+
+def _add(u, v):
+    return (u[0] + v[0], u[1] + v[1], u[2] + v[2])
+
+
+def _sub(u, v):
+    return (u[0] - v[0], u[1] - v[1], u[2] - v[2])
+
+
+def _true_geometry(xp, mast, h, heading, t1, target):
+    """cos K, sin K, r in heading axes, and the true line of sight in heading axes."""
+    ck, sk = xp.cos(heading), xp.sin(heading)
+    r_true = exact.ship_to_heading(t1, mast.lever_arm)
+    los_true = _sub(exact.geo_to_heading(ck, sk, _sub(target, h)), r_true)
+    return ck, sk, r_true, los_true
+
+
+def _evaluate(xp, mast, h, heading, att, target, h_cmd, heading_cmd, lever_arm, model):
+    """The whole computation on components; returns a dict of raw outputs."""
+    roll, pitch, yaw = att
+    trig = exact.attitude_trig(xp, roll, pitch, yaw)
+    t1 = exact.attitude_elements(trig)
+    ck, sk, r_true, los_true = _true_geometry(xp, mast, h, heading, t1, target)
+    if h_cmd is None:                      # the command is for the true state
+        h_cmd, heading_cmd = h, heading
+    same_state = h_cmd is h and heading_cmd is heading
+    if model == "exact":
+        if same_state:
+            ckc, skc = ck, sk
+        else:
+            ckc, skc = xp.cos(heading_cmd), xp.sin(heading_cmd)
+        r_cmd = r_true if lever_arm else mast.lever_arm
+        if lever_arm and same_state:
+            los_cmd = los_true
+        else:
+            los_cmd = _sub(exact.geo_to_heading(ckc, skc, _sub(target, h_cmd)), r_cmd)
+        azimuth, elevation, dist_cmd, zenith, cmd_trig = exact.command_angles(xp, los_cmd)
+        f_cmd = _add(h_cmd, exact.heading_to_geo(ckc, skc, r_cmd))
+        alpha, gamma, beta, lock = exact.gimbal_angles(xp, cmd_trig, trig)
+    else:
+        h_eff = h_cmd
+        if lever_arm:
+            h_eff = _add(h_cmd, paper.printed_displacement(t1, mast))
+        azimuth, elevation, f_cmd, zenith = paper.command_angles(h_eff, heading_cmd, target, mast)
+        dist_cmd = np.sqrt(sum((t - f) ** 2 for t, f in zip(target, f_cmd)))
+        alpha, gamma, beta = paper.gimbal_angles(azimuth, elevation, roll, pitch, yaw)
+        lock = np.cos(gamma) < exact.GIMBAL_LOCK_COS
+    # Realise the commanded angles on the true ship.
+    b_ship = exact.boresight_in_ship(xp, alpha, gamma, beta)
+    b_head = exact.ship_to_heading(t1, b_ship)
+    error = exact.angle_between(xp, b_head, los_true)
+    rng = xp.hypot(xp.hypot(los_true[0], los_true[1]), los_true[2])
+    f_true = _add(h, exact.heading_to_geo(ck, sk, r_true))
+    los_geo = exact.heading_to_geo(ck, sk, los_true)
+    return dict(
+        azimuth=azimuth, elevation=elevation, alpha=alpha, gamma=gamma, beta=beta,
+        f_cmd=f_cmd, f_true=f_true, range=rng, dist_cmd=dist_cmd, pointing_error=error,
+        boresight=exact.heading_to_geo(ck, sk, b_head),
+        line_of_sight=(los_geo[0] / rng, los_geo[1] / rng, los_geo[2] / rng)
+        if xp is ARRAY or rng > 0 else los_geo,
+        zenith=zenith, gimbal_lock=lock,
+    )
+
+
+def _check_range(raw, shape):
+    close = np.asarray((raw["dist_cmd"] < MIN_RANGE_M) | (raw["range"] < MIN_RANGE_M))
+    if close.any():
+        close = np.broadcast_to(close, shape)
+        idx = [tuple(int(i) for i in row) for row in np.argwhere(close)[:5]] if shape else [()]
+        d = np.broadcast_to(np.minimum(raw["dist_cmd"], raw["range"]), shape)
+        dists = [float(d[i]) for i in idx]
+        raise ValueError(
+            f"target: at the platform centre (distance < {MIN_RANGE_M} m) at samples "
+            f"{idx}, distances {dists} m")
+
+
+# --------------------------------------------------------------------- fast path
+_NUMBER = (float, int)
+
+
+def _scalar3(v):
+    if type(v) in (tuple, list) and len(v) == 3:
+        x, y, z = v
+        if type(x) in _NUMBER and type(y) in _NUMBER and type(z) in _NUMBER:
+            x, y, z = float(x), float(y), float(z)
+            if math.isfinite(x + y + z):
+                return (x, y, z)
+    return None
+
+
+def _scalar1(v):
+    if type(v) in _NUMBER:
+        v = float(v)
+        if math.isfinite(v):
+            return v
+    return None
+
+
+def _scalar_state(state: ShipState):
+    h = _scalar3(state.position)
+    vals = (_scalar1(state.heading), _scalar1(state.roll), _scalar1(state.pitch),
+            _scalar1(state.yaw))
+    if h is None or None in vals:
+        return None
+    return h, vals
+
+
+def _solve_scalar(mast, ship, target, lever_arm, reference):
+    s = _scalar_state(ship)
+    t = _scalar3(target)
+    r = _scalar_state(reference) if reference is not None else s
+    if s is None or t is None or r is None:
+        return None
+    h, (heading, roll, pitch, yaw) = s
+    raw = _evaluate(SCALAR, mast, h, heading, (roll, pitch, yaw), t,
+                    h if reference is None else r[0],
+                    heading if reference is None else r[1][0], lever_arm, "exact")
+    if raw["dist_cmd"] < MIN_RANGE_M or raw["range"] < MIN_RANGE_M:
+        _check_range(raw, ())
+    vectors = np.array((raw["f_cmd"], raw["f_true"], raw["boresight"], raw["line_of_sight"]))
+    return Solution(
+        azimuth=raw["azimuth"], elevation=raw["elevation"], alpha=raw["alpha"],
+        gamma=raw["gamma"], beta=raw["beta"], platform_centre=vectors[0],
+        true_platform_centre=vectors[1], range=raw["range"],
+        pointing_error=raw["pointing_error"], boresight=vectors[2], line_of_sight=vectors[3],
+        flags=SolutionFlags(raw["zenith"], raw["gimbal_lock"]))
+
+
+# --------------------------------------------------------------------- array path
+def _array_state(prefix: str, state: ShipState):
+    pos = as_vector_array(f"{prefix}.position", state.position)
+    return ((pos[..., 0], pos[..., 1], pos[..., 2]), as_float_array(f"{prefix}.heading", state.heading),
+            tuple(as_float_array(f"{prefix}.{n}", getattr(state, n)) for n in ("roll", "pitch", "yaw")))
+
+
+#: Large batches are evaluated in blocks of this many samples, each one vectorised: the
+#: temporaries then stay in the CPU cache (about 1.5x faster at 10^6 samples).
+CHUNK_SAMPLES = 16384
+
+_VECTORS = ("f_cmd", "f_true", "boresight", "line_of_sight")
+
+
+def _evaluate_in_chunks(mast, h, heading, att, t, h_cmd, heading_cmd, lever_arm, shape,
+                        same_state):
+    n = math.prod(shape)
+
+    def flat(a):
+        return np.broadcast_to(a, shape).reshape(n)
+
+    h, t, att = tuple(map(flat, h)), tuple(map(flat, t)), tuple(map(flat, att))
+    heading = flat(heading)
+    if same_state:
+        h_cmd, heading_cmd = h, heading
+    else:
+        h_cmd, heading_cmd = tuple(map(flat, h_cmd)), flat(heading_cmd)
+    out: dict[str, Any] = {}
+    for start in range(0, n, CHUNK_SAMPLES):
+        sl = slice(start, start + CHUNK_SAMPLES)
+        raw = _evaluate(ARRAY, mast, tuple(c[sl] for c in h), heading[sl],
+                        tuple(c[sl] for c in att), tuple(c[sl] for c in t),
+                        None if same_state else tuple(c[sl] for c in h_cmd),
+                        None if same_state else heading_cmd[sl], lever_arm, "exact")
+        if not out:
+            out = {k: (tuple(np.empty(n) for _ in range(3)) if k in _VECTORS else
+                       np.empty(n, dtype=np.asarray(v).dtype)) for k, v in raw.items()}
+        for k, v in raw.items():
+            if k in _VECTORS:
+                for dst, src in zip(out[k], v):
+                    dst[sl] = src
+            else:
+                out[k][sl] = v
+    return {k: (tuple(c.reshape(shape) for c in v) if k in _VECTORS else v.reshape(shape))
+            for k, v in out.items()}
+
+
+def _solve_array(mast, ship, target, lever_arm, model, reference):
+    h, heading, att = _array_state("ship", ship)
+    tgt = as_vector_array("target", target)
+    t = (tgt[..., 0], tgt[..., 1], tgt[..., 2])
+    if reference is None:
+        h_cmd, heading_cmd = h, heading
+        ref_shapes = {}
+    else:
+        h_cmd, heading_cmd, _ = _array_state("reference", reference)
+        ref_shapes = {"reference.position": np.shape(h_cmd[0]) + (3,),
+                      "reference.heading": np.shape(heading_cmd)}
+    shapes = {"ship.position": np.shape(h[0]) + (3,), "ship.heading": np.shape(heading),
+              "ship.roll": np.shape(att[0]), "ship.pitch": np.shape(att[1]),
+              "ship.yaw": np.shape(att[2]), "target": np.shape(t[0]) + (3,), **ref_shapes}
+    try:
+        shape = np.broadcast_shapes(*[s[:-1] if n.endswith(("position", "target")) else s
+                                      for n, s in shapes.items()])
+    except ValueError:
+        listed = ", ".join(f"{n} {s}" for n, s in shapes.items())
+        raise ValueError(f"ship: batch shapes do not broadcast: {listed}") from None
+    with np.errstate(invalid="ignore", divide="ignore"):
+        if model == "exact" and math.prod(shape) > CHUNK_SAMPLES:
+            raw = _evaluate_in_chunks(mast, h, heading, att, t, h_cmd, heading_cmd,
+                                      lever_arm, shape, reference is None)
+        else:
+            raw = _evaluate(ARRAY, mast, h, heading, att, t, h_cmd, heading_cmd, lever_arm,
+                            model)
+    _check_range(raw, shape)
+
+    def full(x):
+        x = np.broadcast_to(x, shape)
+        return x[()] if shape == () else np.array(x)
+
+    def vec(c):
+        return np.stack([np.broadcast_to(x, shape) for x in c], axis=-1)
+
+    return Solution(
+        azimuth=full(raw["azimuth"]), elevation=full(raw["elevation"]), alpha=full(raw["alpha"]),
+        gamma=full(raw["gamma"]), beta=full(raw["beta"]), platform_centre=vec(raw["f_cmd"]),
+        true_platform_centre=vec(raw["f_true"]), range=full(raw["range"]),
+        pointing_error=full(raw["pointing_error"]), boresight=vec(raw["boresight"]),
+        line_of_sight=vec(raw["line_of_sight"]),
+        flags=SolutionFlags(full(raw["zenith"]), full(raw["gimbal_lock"])))
+
+
+def solve(mast: Mast, ship: ShipState, target, lever_arm: bool = True, model: str = "exact",
+          reference: ShipState | None = None) -> Solution:
+    """Command and gimbal angles that aim the antenna at ``target``, and their error.
+
+    Parameters
+    ----------
+    mast : Mast
+        S, P, H of the platform.
+    ship : ShipState
+        The true ship state(s): h [m, NED], K, φ, θ, ψ [rad].
+    target : array_like, shape (3,) or (..., 3)
+        The target A [m, NED].
+    lever_arm : bool
+        Compensate the platform's displacement by the ship's rotation (paper section 5).
+        Off: the command is computed for the section-3 platform centre (attitude ignored).
+    model : {"exact", "paper"}
+        ``"exact"``: the consistent model. ``"paper"``: the printed equations (1)-(3),
+        (13)-(15) and, with ``lever_arm``, (16)-(22), with typographic damage repaired.
+    reference : ShipState, optional
+        The position and heading the command is computed for, while the ship is really at
+        ``ship`` (paper section 6 without translation compensation). The attitude always
+        comes from ``ship``. Default: the ship's own state (translation compensated).
+
+    Returns
+    -------
+    Solution
+        Arrays of the broadcast shape ``S`` (numpy scalars for scalar input).
+
+    Raises
+    ------
+    ValueError
+        A message naming the field for non-finite or malformed input, unknown ``model``,
+        shapes that do not broadcast, a target within ``MIN_RANGE_M`` of the platform
+        centre, or (``model="paper"``) samples where the printed equations are undefined.
+    """
+    if not isinstance(mast, Mast):
+        raise ValueError(f"mast: expected a Mast, got {type(mast).__name__}")
+    if not isinstance(ship, ShipState):
+        raise ValueError(f"ship: expected a ShipState, got {type(ship).__name__}")
+    if reference is not None and not isinstance(reference, ShipState):
+        raise ValueError(f"reference: expected a ShipState or None, got {type(reference).__name__}")
+    if model not in MODELS:
+        raise ValueError(f"model: must be one of {MODELS}, got {model!r}")
+    if not isinstance(lever_arm, (bool, np.bool_)):
+        raise ValueError(f"lever_arm: expected a bool, got {type(lever_arm).__name__}")
+    if model == "exact":
+        sol = _solve_scalar(mast, ship, target, bool(lever_arm), reference)
+        if sol is not None:
+            return sol
+    return _solve_array(mast, ship, target, bool(lever_arm), model, reference)
