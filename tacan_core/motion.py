@@ -1,0 +1,194 @@
+"""Ship motion in waves, the ship's track, and the target's motion.
+
+Units: radians, metres, seconds. Angles and translations of the wave motion are
+relative to the heading frame (surge along the bow, sway to starboard, heave down);
+the track moves the heading frame itself (position h and heading K change in time).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .geometry import ShipState, as_float_array, as_vector_array, check_scalar
+
+__all__ = ["Harmonic", "HarmonicMotion", "ShipTrack", "Target", "ship_state", "reference_state"]
+
+
+@dataclass(frozen=True)
+class Harmonic:
+    """One degree of freedom: ``amplitude * sin(2π t / period + phase)``.
+
+    Parameters
+    ----------
+    amplitude : float
+        [rad] for roll, pitch, yaw; [m] for heave, sway, surge. Any sign.
+    period : float
+        [s], > 0.
+    phase : float
+        [rad], at t = 0.
+    """
+
+    amplitude: float
+    period: float
+    phase: float = 0.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "amplitude", check_scalar("amplitude", self.amplitude))
+        object.__setattr__(self, "period", check_scalar("period", self.period, positive=True))
+        object.__setattr__(self, "phase", check_scalar("phase", self.phase))
+
+    def __call__(self, t):
+        """The value at time(s) ``t`` [s]; same shape as ``t``."""
+        return self.amplitude * np.sin(2.0 * math.pi / self.period * np.asarray(t, float)
+                                       + self.phase)
+
+
+_DOF = ("roll", "pitch", "yaw", "heave", "sway", "surge")
+
+
+@dataclass(frozen=True)
+class HarmonicMotion:
+    """The ship's oscillation in waves, one :class:`Harmonic` (or ``None``) per degree of freedom.
+
+    roll, pitch, yaw are φ, θ, ψ of ``T1 = Rx(φ) Ry(θ) Rz(ψ)`` [rad]; heave (down), sway
+    (starboard), surge (forward) [m] displace h in the heading frame.
+    """
+
+    roll: Harmonic | None = None
+    pitch: Harmonic | None = None
+    yaw: Harmonic | None = None
+    heave: Harmonic | None = None
+    sway: Harmonic | None = None
+    surge: Harmonic | None = None
+
+    def __post_init__(self) -> None:
+        for name in _DOF:
+            value = getattr(self, name)
+            if value is not None and not isinstance(value, Harmonic):
+                raise ValueError(f"motion.{name}: expected a Harmonic or None, "
+                                 f"got {type(value).__name__}")
+
+    @classmethod
+    def paper(cls) -> "HarmonicMotion":
+        """The paper's section-4 motion: φ = sin(2πt/6.5), θ = 0.5 sin(2πt/3.5),
+        ψ = 0.5 sin(2πt/10), read as radians as printed (a 57° roll)."""
+        return cls(roll=Harmonic(1.0, 6.5), pitch=Harmonic(0.5, 3.5), yaw=Harmonic(0.5, 10.0))
+
+    def value(self, name: str, t):
+        """One degree of freedom at time(s) ``t``; zeros where it is ``None``."""
+        h = getattr(self, name)
+        return np.zeros(np.shape(t)) if h is None else h(t)
+
+    def attitude(self, t):
+        """``(roll, pitch, yaw)`` [rad] at time(s) ``t``, each of ``t``'s shape."""
+        return tuple(self.value(n, t) for n in ("roll", "pitch", "yaw"))
+
+    def translation(self, t):
+        """``(surge, sway, heave)`` [m] in heading axes at time(s) ``t``."""
+        return tuple(self.value(n, t) for n in ("surge", "sway", "heave"))
+
+    def fastest_angular_frequency(self) -> float:
+        """max 2π/period over the degrees of freedom in use [rad/s] (0 if none)."""
+        return max((2 * math.pi / h.period for h in (getattr(self, n) for n in _DOF)
+                    if h is not None and h.amplitude != 0.0), default=0.0)
+
+
+@dataclass(frozen=True)
+class ShipTrack:
+    """The heading frame's motion: constant speed over ground along the heading and a
+    constant rate of turn (a straight line or a circle).
+
+    Parameters
+    ----------
+    position : (3,) array_like
+        h at t = 0 [m, NED].
+    heading : float
+        K at t = 0 [rad].
+    speed : float
+        Speed over ground along the heading [m/s].
+    turn_rate : float
+        dK/dt [rad/s], positive to starboard.
+    """
+
+    position: Any = (0.0, 0.0, 0.0)
+    heading: float = 0.0
+    speed: float = 0.0
+    turn_rate: float = 0.0
+
+    def __post_init__(self) -> None:
+        pos = as_vector_array("track.position", self.position)
+        if pos.shape != (3,):
+            raise ValueError(f"track.position: expected [x, y, z], got shape {pos.shape}")
+        object.__setattr__(self, "position", tuple(float(v) for v in pos))
+        object.__setattr__(self, "heading", check_scalar("track.heading", self.heading))
+        object.__setattr__(self, "speed", check_scalar("track.speed", self.speed))
+        object.__setattr__(self, "turn_rate", check_scalar("track.turn_rate", self.turn_rate))
+
+    def at(self, t):
+        """``(position, heading)`` of the heading frame at time(s) ``t``:
+        shapes ``t.shape + (3,)`` and ``t.shape``."""
+        t = np.asarray(t, dtype=float)
+        half = 0.5 * self.turn_rate * t
+        # Arc length v t along a circle, written so that turn_rate -> 0 is exact:
+        # chord = v t sinc(r t / 2), at the mean heading K0 + r t / 2.
+        chord = self.speed * t * np.sinc(half / math.pi)
+        mean = self.heading + half
+        x0, y0, z0 = self.position
+        pos = np.stack([x0 + chord * np.cos(mean), y0 + chord * np.sin(mean),
+                        np.full_like(t, z0)], axis=-1)
+        return pos, self.heading + self.turn_rate * t
+
+
+@dataclass(frozen=True)
+class Target:
+    """A target fixed (``velocity`` 0) or moving at constant velocity.
+
+    Parameters
+    ----------
+    position : (3,) array_like
+        A at t = 0 [m, NED].
+    velocity : (3,) array_like
+        [m/s, NED].
+    """
+
+    position: Any
+    velocity: Any = (0.0, 0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        for name in ("position", "velocity"):
+            v = as_vector_array(f"target.{name}", getattr(self, name))
+            if v.shape != (3,):
+                raise ValueError(f"target.{name}: expected [x, y, z], got shape {v.shape}")
+            object.__setattr__(self, name, tuple(float(c) for c in v))
+
+    def at(self, t):
+        """A at time(s) ``t`` [m, NED]; shape ``t.shape + (3,)``."""
+        t = np.asarray(t, dtype=float)[..., None]
+        return np.asarray(self.position) + np.asarray(self.velocity) * t
+
+
+def ship_state(track: ShipTrack, motion: HarmonicMotion, t) -> ShipState:
+    """The true ship state at time(s) ``t`` [s]: the track plus the wave motion.
+
+    h = track position + Rz(K)ᵀ (surge, sway, heave); K from the track; φ, θ, ψ from the
+    motion. Shapes: ``t.shape + (3,)`` for the position, ``t.shape`` for the angles.
+    """
+    t = as_float_array("t", t)
+    pos, heading = track.at(t)
+    surge, sway, heave = motion.translation(t)
+    ck, sk = np.cos(heading), np.sin(heading)
+    pos = pos + np.stack([ck * surge - sk * sway, sk * surge + ck * sway, heave], axis=-1)
+    roll, pitch, yaw = motion.attitude(t)
+    return ShipState(position=pos, heading=heading, roll=roll, pitch=pitch, yaw=yaw)
+
+
+def reference_state(track: ShipTrack) -> ShipState:
+    """The state an uncompensated command uses: the track's start, no wave motion.
+
+    Only its position and heading matter (``solve``'s ``reference``).
+    """
+    return ShipState(position=track.position, heading=track.heading)

@@ -1,0 +1,157 @@
+"""``simulate``: the platform over a stretch of the ship's motion, with the figures a
+servo designer sizes the motors from.
+
+Gimbal rates and accelerations are central differences of the *continuous-time* model
+(the whole solve evaluated at t ± δ, δ = ``RATE_STEP_S``), not of the sampled series,
+so they do not depend on the sample rate. For a harmonic of angular frequency ω the
+truncation error is (ωδ)²/6 of the rate and (ωδ)²/12 of the acceleration, relative:
+5e-7 and 3e-7 for the paper's fastest motion (3.5 s), 1e-7 for a 9 s roll; rounding
+adds about 1e-12 rad/s and 1e-8 rad/s² (``tests/test_simulation.py`` checks both against
+closed forms). Peaks are taken over the samples: a peak between two samples is missed by
+at most 1 - cos(ω / (2 rate)) relative (2e-5 for a 3.5 s motion at 100 Hz).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .frames import wrap_angle
+from .geometry import Mast, check_scalar
+from .motion import HarmonicMotion, ShipTrack, Target, reference_state, ship_state
+from .solver import Solution, solve
+
+__all__ = ["MAX_SIMULATION_SAMPLES", "RATE_STEP_S", "SimulationResult", "Summary", "simulate",
+           "sample_times"]
+
+#: The most samples ``simulate`` computes by default (memory: about 1 kB a sample).
+MAX_SIMULATION_SAMPLES = 2_000_000
+#: Step δ [s] of the central differences for gimbal rates and accelerations.
+RATE_STEP_S = 1e-3
+GIMBAL_AXES = ("alpha", "gamma", "beta")
+
+
+@dataclass(frozen=True)
+class Summary:
+    """Figures of merit of a simulation.
+
+    Attributes
+    ----------
+    max_pointing_error, rms_pointing_error : float
+        [rad] over the samples.
+    peak_rate : dict
+        {"alpha", "gamma", "beta"} -> max |dθ/dt| [rad/s].
+    peak_acceleration : dict
+        {"alpha", "gamma", "beta"} -> max |d²θ/dt²| [rad/s²].
+    """
+
+    max_pointing_error: float
+    rms_pointing_error: float
+    peak_rate: dict[str, float]
+    peak_acceleration: dict[str, float]
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """A simulated time series of N samples.
+
+    Attributes
+    ----------
+    t : (N,) [s]
+    roll, pitch, yaw, heading : (N,) [rad]
+    position : (N, 3) h [m, NED]
+    target : (N, 3) A [m, NED]
+    solution : Solution of shape (N,)
+    gimbal_rate, gimbal_acceleration : (N, 3), columns α, γ, β [rad/s], [rad/s²]
+    summary : Summary
+    """
+
+    t: np.ndarray
+    roll: np.ndarray
+    pitch: np.ndarray
+    yaw: np.ndarray
+    heading: np.ndarray
+    position: np.ndarray
+    target: np.ndarray
+    solution: Solution
+    gimbal_rate: np.ndarray
+    gimbal_acceleration: np.ndarray
+    summary: Summary
+
+
+def sample_times(duration: float, rate: float, max_samples: int = MAX_SIMULATION_SAMPLES):
+    """t_k = k / rate for k = 0 .. N-1, N = round(duration * rate) (end exclusive).
+
+    Raises ``ValueError`` naming ``duration`` or ``rate`` when either is not finite and
+    positive, and ``samples`` when N < 1 or N > ``max_samples``.
+    """
+    duration = check_scalar("duration", duration, positive=True)
+    rate = check_scalar("rate", rate, positive=True)
+    n = duration * rate
+    if not n < 1e15:
+        raise ValueError(f"samples: duration * rate = {n:g} exceeds the limit of {max_samples}")
+    n = int(round(n))
+    if n < 1:
+        raise ValueError(f"samples: duration * rate = {duration * rate:g} gives no sample")
+    if n > max_samples:
+        raise ValueError(f"samples: duration * rate = {n} exceeds the limit of {max_samples}")
+    return np.arange(n) / rate
+
+
+def _angles(mast, track, motion, target, t, lever_arm, translation, model):
+    ship = ship_state(track, motion, t)
+    ref = None if translation else reference_state(track)
+    return ship, solve(mast, ship, target.at(t), lever_arm=lever_arm, model=model, reference=ref)
+
+
+def simulate(mast: Mast, track: ShipTrack, motion: HarmonicMotion, target: Target,
+             duration: float, rate: float, lever_arm: bool = True, translation: bool = True,
+             model: str = "exact", max_samples: int = MAX_SIMULATION_SAMPLES) -> SimulationResult:
+    """Simulate the platform over ``duration`` [s] at ``rate`` [Hz].
+
+    Parameters
+    ----------
+    mast, track, motion, target
+        The platform geometry, the ship's track, its wave motion, the target.
+    duration : float
+        [s], > 0.
+    rate : float
+        Samples per second [Hz], > 0; N = round(duration * rate) samples.
+    lever_arm : bool
+        Compensate the mast's displacement by the ship's rotation (paper section 5).
+    translation : bool
+        Compensate the ship's translation (paper section 6). Off: every command is computed
+        for the track's start (position and heading at t = 0, no wave motion).
+    model : {"exact", "paper"}
+    max_samples : int
+        Upper limit on N; ``ValueError`` above it.
+
+    Returns
+    -------
+    SimulationResult
+    """
+    t = sample_times(duration, rate, max_samples)
+    ship, sol = _angles(mast, track, motion, target, t, lever_arm, translation, model)
+    angles = np.stack([sol.alpha, sol.gamma, sol.beta], axis=-1)
+    _, before = _angles(mast, track, motion, target, t - RATE_STEP_S, lever_arm, translation, model)
+    _, after = _angles(mast, track, motion, target, t + RATE_STEP_S, lever_arm, translation, model)
+    prev = np.stack([before.alpha, before.gamma, before.beta], axis=-1)
+    nxt = np.stack([after.alpha, after.gamma, after.beta], axis=-1)
+    up, down = wrap_angle(nxt - angles), wrap_angle(angles - prev)
+    rate_ = (up + down) / (2.0 * RATE_STEP_S)
+    accel = (up - down) / RATE_STEP_S ** 2
+    err = sol.pointing_error
+    summary = Summary(
+        max_pointing_error=float(np.max(err)),
+        rms_pointing_error=float(np.sqrt(np.mean(np.square(err)))),
+        peak_rate={a: float(np.max(np.abs(rate_[:, i]))) for i, a in enumerate(GIMBAL_AXES)},
+        peak_acceleration={a: float(np.max(np.abs(accel[:, i])))
+                           for i, a in enumerate(GIMBAL_AXES)},
+    )
+    return SimulationResult(
+        t=t, roll=ship.roll, pitch=ship.pitch, yaw=ship.yaw, heading=ship.heading,
+        position=ship.position, target=target.at(t), solution=sol, gimbal_rate=rate_,
+        gimbal_acceleration=accel, summary=summary)
