@@ -1,0 +1,180 @@
+"""The exact model: round trips, an independent formulation, broadcasting, paths."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import assume, given, settings, strategies as st
+from scipy.spatial.transform import Rotation
+
+from tacan_core import Mast, ShipState, frames, solve
+
+MAST = Mast(offset=50.0, bearing=math.pi / 3, height=30.0)
+angle = st.floats(-math.pi, math.pi, allow_nan=False)
+coord = st.floats(-2e4, 2e4, allow_nan=False)
+pos = st.tuples(coord, coord, st.floats(-50, 50, allow_nan=False))
+masts = st.builds(Mast, st.floats(0, 100), angle, st.floats(0, 60))
+
+
+def far_enough(mast, h, target):
+    """The target is clear of every place the platform centre can be."""
+    return math.dist(h, target) > mast.offset + mast.height + 1e-3
+
+
+def scipy_reference(mast, ship, target, lever_arm=True):
+    """The same computation with scipy's Rotation (active rotations), written apart."""
+    heading = Rotation.from_euler("z", ship.heading)                 # heading axes -> geo
+    attitude = Rotation.from_euler("ZYX", [ship.yaw, ship.pitch, ship.roll])  # ship -> heading
+    r = np.array([mast.offset * math.cos(mast.bearing), -mast.offset * math.sin(mast.bearing),
+                  -mast.height])
+    f = np.asarray(ship.position) + (heading * attitude).apply(r) if lever_arm else \
+        np.asarray(ship.position) + heading.apply(r)
+    los_h = heading.inv().apply(np.asarray(target) - f)
+    az = math.atan2(los_h[1], los_h[0])
+    el = math.atan2(-los_h[2], math.hypot(los_h[0], los_h[1]))
+    # antenna -> heading is Rz(az) Ry(el) active; antenna -> ship = attitude⁻¹ * that.
+    antenna_in_ship = attitude.inv() * Rotation.from_euler("ZY", [az, el])
+    # Gimbal: antenna -> ship = Rz(α) Rx(γ) Ry(β) active (intrinsic z, x', y'').
+    alpha, gamma, beta = antenna_in_ship.as_euler("ZXY")
+    return az, el, alpha, gamma, beta, f
+
+
+@settings(max_examples=300, deadline=None)
+@given(masts, pos, angle, st.floats(-1.2, 1.2), st.floats(-0.8, 0.8), angle, pos)
+def test_exact_matches_scipy_formulation(mast, h, heading, roll, pitch, yaw, target):
+    assume(far_enough(mast, h, target))
+    ship = ShipState(position=h, heading=heading, roll=roll, pitch=pitch, yaw=yaw)
+    sol = solve(mast, ship, target)
+    assume(sol.range > 1.0 and not sol.flags.zenith and abs(math.cos(sol.gamma)) > 1e-3)
+    az, el, alpha, gamma, beta, f = scipy_reference(mast, ship, target)
+    np.testing.assert_allclose(sol.platform_centre, f, atol=1e-9)
+    for got, want in ((sol.azimuth, az), (sol.elevation, el), (sol.alpha, alpha),
+                      (sol.gamma, gamma), (sol.beta, beta)):
+        assert abs(frames.wrap_angle(got - want)) < 1e-8
+
+
+@settings(max_examples=500, deadline=None)
+@given(masts, pos, angle, angle, angle, angle, pos, st.booleans())
+def test_round_trip_every_attitude(mast, h, heading, roll, pitch, yaw, target, lever_arm):
+    """Paper section 4: turn the antenna axis through α, γ, β with the ship's motion; it
+    must point along the commanded Ψk, βk (exact model, any attitude)."""
+    assume(far_enough(mast, h, target))
+    ship = ShipState(position=h, heading=heading, roll=roll, pitch=pitch, yaw=yaw)
+    sol = solve(mast, ship, target, lever_arm=lever_arm)
+    t1 = frames.attitude_matrix(roll, pitch, yaw)
+    t = frames.gimbal_matrix(sol.alpha, sol.gamma, sol.beta)
+    axis_h = t1.T @ t.T @ np.array([1.0, 0.0, 0.0])
+    want = frames.command_matrix(sol.azimuth, sol.elevation).T @ np.array([1.0, 0.0, 0.0])
+    err = math.atan2(np.linalg.norm(np.cross(axis_h, want)), axis_h @ want)
+    assert err < 1e-9
+    if lever_arm:
+        assert sol.pointing_error <= 1e-9
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.floats(-1e-7, 1e-7), angle, angle, st.sampled_from([-1.0, 1.0]))
+def test_pointing_stays_exact_near_gimbal_lock(eps, heading, beta_k, sign):
+    # Roll ±90° with Δ = 0 puts γ at ∓90°: the gimbal locks.
+    ship = ShipState(position=(0.0, 0.0, 0.0), heading=heading, roll=sign * (math.pi / 2) + eps)
+    target = (1000.0 * math.cos(heading), 1000.0 * math.sin(heading), -1000.0 * math.tan(0.3))
+    sol = solve(Mast(0.0, 0.0, 0.0), ship, target)
+    assert abs(abs(sol.gamma) - math.pi / 2) < 1e-6
+    assert sol.pointing_error <= 1e-9
+    assert all(math.isfinite(v) for v in (sol.alpha, sol.gamma, sol.beta))
+
+
+def test_gimbal_lock_flag_and_alpha_zero():
+    ship = ShipState(position=(0.0, 0.0, 0.0), roll=math.pi / 2)
+    sol = solve(Mast(0.0, 0.0, 0.0), ship, (1000.0, 0.0, -200.0))
+    assert sol.flags.gimbal_lock and sol.alpha == 0.0
+    assert sol.pointing_error <= 1e-12
+    ok = solve(Mast(0.0, 0.0, 0.0), ShipState((0.0, 0.0, 0.0), roll=0.3), (1000.0, 0.0, -200.0))
+    assert not ok.flags.gimbal_lock
+
+
+@pytest.mark.parametrize("sign", [-1.0, 1.0])
+def test_zenith_and_nadir_are_flagged_and_finite(sign):
+    ship = ShipState(position=(10.0, 20.0, 0.0), heading=0.4, roll=0.2, pitch=-0.1, yaw=0.3)
+    mast = Mast(0.0, 0.0, 10.0)
+    sol = solve(mast, ship, (10.0, 20.0, sign * 500.0), lever_arm=False)
+    assert sol.flags.zenith and sol.azimuth == 0.0
+    assert sol.elevation == pytest.approx(-sign * math.pi / 2)
+    assert all(math.isfinite(v) for v in (sol.alpha, sol.gamma, sol.beta, sol.pointing_error))
+    # lever_arm=False ignores the attitude's effect on f, but f is right above h here.
+    assert sol.pointing_error < 0.05
+    exact = solve(mast, ShipState((10.0, 20.0, 0.0)), (10.0, 20.0, sign * 500.0))
+    assert exact.flags.zenith and exact.pointing_error < 1e-12
+
+
+def test_lever_arm_off_uses_section3_centre():
+    ship = ShipState(position=(200.0, 100.0, -2.0), heading=math.pi / 6, roll=0.3, pitch=0.1)
+    sol = solve(MAST, ship, (1000.0, 500.0, -150.0), lever_arm=False)
+    pk = MAST.bearing - ship.heading
+    np.testing.assert_allclose(sol.platform_centre,
+                               [200 + 50 * math.cos(pk), 100 - 50 * math.sin(pk), -32.0])
+    assert sol.pointing_error > 1e-3     # the attitude moved f: the command misses
+    np.testing.assert_allclose(sol.true_platform_centre,
+                               solve(MAST, ship, (1000.0, 500.0, -150.0)).platform_centre)
+
+
+def test_reference_state_models_stale_translation():
+    ship = ShipState(position=(300.0, 150.0, -2.0), heading=0.6, roll=0.05)
+    ref = ShipState(position=(200.0, 100.0, -2.0), heading=0.5)
+    target = (1000.0, 500.0, -150.0)
+    stale = solve(MAST, ship, target, reference=ref)
+    fresh = solve(MAST, ship, target)
+    assert fresh.pointing_error < 1e-12 and stale.pointing_error > 0.05
+    # The command is the one the reference ship would have got (same attitude).
+    at_ref = solve(MAST, ShipState(ref.position, ref.heading, 0.05), target)
+    assert stale.azimuth == pytest.approx(at_ref.azimuth, abs=1e-12)
+    assert stale.alpha == pytest.approx(at_ref.alpha, abs=1e-12)
+    # A reference equal to the ship changes nothing.
+    same = solve(MAST, ship, target, reference=ShipState(ship.position, ship.heading))
+    assert same.alpha == pytest.approx(fresh.alpha, abs=1e-14)
+
+
+def test_scalar_and_array_paths_agree():
+    rng = np.random.default_rng(1)
+    n = 50
+    ship = ShipState(position=rng.normal(size=(n, 3)) * 300, heading=rng.uniform(-3, 3, n),
+                     roll=rng.normal(size=n) * 0.4, pitch=rng.normal(size=n) * 0.2,
+                     yaw=rng.normal(size=n) * 0.2)
+    target = rng.normal(size=(n, 3)) * 3000
+    batch = solve(MAST, ship, target)
+    for i in range(n):
+        one = solve(MAST, ShipState(tuple(float(v) for v in ship.position[i]),
+                                    float(ship.heading[i]), float(ship.roll[i]),
+                                    float(ship.pitch[i]), float(ship.yaw[i])),
+                    tuple(float(v) for v in target[i]))
+        assert isinstance(one.alpha, float)
+        for name in ("azimuth", "elevation", "alpha", "gamma", "beta", "range"):
+            assert getattr(one, name) == pytest.approx(getattr(batch, name)[i], abs=1e-12)
+        np.testing.assert_allclose(one.boresight, batch.boresight[i], atol=1e-13)
+
+
+def test_broadcasting_shapes_and_chunked_path(monkeypatch):
+    from tacan_core import solver
+    t = np.linspace(0, 10, 12).reshape(3, 4)
+    ship = ShipState(position=(0.0, 0.0, 0.0), roll=0.2 * np.sin(t), pitch=0.0, yaw=0.0)
+    targets = np.array([[1000.0, 0.0, -100.0], [0.0, 1000.0, -100.0], [-500, 10, 5],
+                        [3, 4, -5]])
+    sol = solve(MAST, ship, targets)          # (3, 4) attitudes with (4, 3) targets
+    assert sol.alpha.shape == (3, 4) and sol.boresight.shape == (3, 4, 3)
+    assert sol.flags.zenith.shape == (3, 4)
+    monkeypatch.setattr(solver, "CHUNK_SAMPLES", 5)   # force the blockwise path
+    chunked = solve(MAST, ship, targets)
+    for name in ("alpha", "gamma", "beta", "pointing_error"):
+        np.testing.assert_array_equal(getattr(chunked, name), getattr(sol, name))
+    np.testing.assert_array_equal(chunked.platform_centre, sol.platform_centre)
+
+
+def test_angles_wrapped():
+    rng = np.random.default_rng(2)
+    n = 10_000
+    sol = solve(MAST, ShipState(rng.normal(size=(n, 3)) * 100, rng.uniform(-10, 10, n),
+                                rng.uniform(-3, 3, n), rng.uniform(-3, 3, n),
+                                rng.uniform(-10, 10, n)), rng.normal(size=(n, 3)) * 1000)
+    for name in ("azimuth", "elevation", "alpha", "gamma", "beta"):
+        a = getattr(sol, name)
+        assert np.all(a > -np.pi) and np.all(a <= np.pi)
+    assert np.all(sol.pointing_error <= 1e-9)
