@@ -1,0 +1,103 @@
+"""Helpers for the viewer's browser tests (headless Debian chromium via Playwright).
+
+See ../shared/design/BROWSER_TESTING.md for the facts these rely on.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import time
+from pathlib import Path
+
+import numpy as np
+
+CHROMIUM = os.environ.get("TACAN_CHROMIUM", "/usr/bin/chromium")
+CHROMIUM_ARGS = [
+    "--enable-unsafe-swiftshader",
+    "--use-angle=swiftshader",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+    "--disable-quic",
+]
+VIEWPORT = {"width": 800, "height": 600}
+ARTIFACTS = Path(__file__).resolve().parent.parent / "test-artifacts"
+
+
+def chromium_missing_reason() -> str | None:
+    """Why the browser tests cannot run here, or None when they can."""
+    if not (os.path.exists(CHROMIUM) or shutil.which(CHROMIUM)):
+        return f"{CHROMIUM} not found (apt-get install -y chromium)"
+    try:
+        import playwright.sync_api  # noqa: F401
+    except ImportError:
+        return "playwright for Python is not installed"
+    return None
+
+
+def launch(playwright):
+    return playwright.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS, headless=True)
+
+
+def wait_until(predicate, timeout: float = 20.0, interval: float = 0.05, what: str = "condition"):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        value = predicate()
+        if value:
+            return value
+        time.sleep(interval)
+    raise TimeoutError(f"timed out after {timeout:.0f} s waiting for {what}")
+
+
+def open_viewer_page(browser, url: str, console: list[str] | None = None):
+    """A page on the viewer with its GUI up and the software-WebGL notice closed."""
+    page = browser.new_page(viewport=VIEWPORT)
+    if console is not None:
+        page.on("console", lambda msg: console.append(msg.text))
+    page.goto(url)
+    page.get_by_text("Scenario & playback").first.wait_for(timeout=30_000)
+    wait_frames(page)
+    close_notifications(page)
+    return page
+
+
+def wait_frames(page, n: int = 3) -> None:
+    """Wait for n requestAnimationFrame round trips (frames flowing)."""
+    page.evaluate(
+        """n => new Promise(res => { let k = 0; const f = () => (++k >= n ? res() : requestAnimationFrame(f));
+           requestAnimationFrame(f); })""",
+        n,
+    )
+
+
+def close_notifications(page) -> None:
+    for button in page.locator(".mantine-Notification-closeButton").all():
+        try:
+            button.dispatch_event("click")
+        except Exception:  # already gone
+            pass
+
+
+def screenshot(page, name: str) -> np.ndarray:
+    """Save test-artifacts/<name>.png and return it as an (H, W, 3) uint8 array."""
+    ARTIFACTS.mkdir(exist_ok=True)
+    path = ARTIFACTS / f"{name}.png"
+    page.screenshot(path=str(path))
+    return read_png(path)
+
+
+def read_png(path) -> np.ndarray:
+    import matplotlib.image as mpimg
+
+    img = mpimg.imread(str(path))
+    if img.dtype != np.uint8:
+        img = (img[..., :3] * 255).round().astype(np.uint8)
+    return img[..., :3]
+
+
+def colour_pixels(img: np.ndarray, rgb, tol: int = 40) -> int:
+    """How many pixels lie within ``tol`` (per channel) of ``rgb``."""
+    diff = np.abs(img.astype(int) - np.asarray(rgb, int)[None, None, :])
+    return int(np.count_nonzero(np.all(diff <= tol, axis=-1)))

@@ -1,0 +1,143 @@
+"""The viewer's state (what the controls edit) and one frame's evaluation.
+
+Evaluation calls tacan_core only: ``ship_state`` for the ship, ``Target.at`` for
+the target, ``reference_state`` when translation compensation is off, and
+``solve`` for the command and gimbal angles. Nothing here computes kinematics.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import threading
+from dataclasses import dataclass
+
+import numpy as np
+import tacan_core as core
+
+from .transforms import ScenePoses, scene_poses
+
+DEFAULT_SCENARIO = "paper-case-1"
+
+
+@dataclass(frozen=True)
+class Config:
+    """Everything the model needs; the GUI edits it with ``dataclasses.replace``."""
+
+    scenario: str
+    mast: object            # tacan_core.Mast
+    track: object           # tacan_core.ShipTrack
+    motion: object          # tacan_core.HarmonicMotion
+    target: object          # tacan_core.Target
+    duration: float
+    lever_arm: bool = True
+    translation: bool = True
+    model: str = "exact"
+
+    @classmethod
+    def from_scenario(cls, name: str) -> "Config":
+        sc = core.get_scenario(name)
+        return cls(scenario=sc.name, mast=sc.mast, track=sc.track, motion=sc.motion, target=sc.target,
+                   duration=float(sc.duration), lever_arm=bool(sc.lever_arm), translation=bool(sc.translation),
+                   model=str(sc.model))
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    config: Config
+    t: float
+    playing: bool
+    speed: float
+    version: int   # increments on every change of config or time made by a control
+
+
+@dataclass(frozen=True)
+class Frame:
+    """One evaluated instant."""
+
+    t: float
+    ship: object        # tacan_core.ShipState (scalar)
+    target: np.ndarray  # NED
+    solution: object    # tacan_core.Solution (scalar)
+    poses: ScenePoses
+    heave: float        # h's vertical offset from the track's rest height [m, z down]
+
+
+def evaluate(config: Config, t: float) -> Frame:
+    ship = core.ship_state(config.track, config.motion, float(t))
+    target = np.asarray(config.target.at(float(t)), dtype=float).reshape(3)
+    reference = None if config.translation else core.reference_state(config.track)
+    sol = core.solve(config.mast, ship, target, lever_arm=config.lever_arm, model=config.model,
+                     reference=reference)
+    poses = scene_poses(config.mast, ship, sol, target)
+    rest_z = float(np.asarray(config.track.position, dtype=float).reshape(3)[2])
+    heave = float(np.asarray(ship.position, dtype=float).reshape(3)[2]) - rest_z
+    return Frame(float(t), ship, target, sol, poses, heave)
+
+
+def evaluate_window(config: Config, t_end: float, span: float, samples: int):
+    """The gimbal angles and pointing error over ``[t_end - span, t_end]`` (vectorised)."""
+    t = np.linspace(max(0.0, t_end - span), max(t_end, 1e-6), samples)
+    ship = core.ship_state(config.track, config.motion, t)
+    target = config.target.at(t)
+    reference = None if config.translation else core.reference_state(config.track)
+    sol = core.solve(config.mast, ship, target, lever_arm=config.lever_arm, model=config.model,
+                     reference=reference)
+    return t, sol
+
+
+class ViewerState:
+    """Thread-safe holder of the shared state (one per viewer, shared by all tabs)."""
+
+    def __init__(self, scenario: str = DEFAULT_SCENARIO, playing: bool = True, speed: float = 1.0) -> None:
+        self._lock = threading.Lock()
+        self._config = Config.from_scenario(scenario)
+        self._t = 0.0
+        self._playing = playing
+        self._speed = speed
+        self._version = 0
+
+    def snapshot(self) -> Snapshot:
+        with self._lock:
+            return Snapshot(self._config, self._t, self._playing, self._speed, self._version)
+
+    @property
+    def config(self) -> Config:
+        with self._lock:
+            return self._config
+
+    def update(self, **changes) -> Config:
+        """Replace fields of the config (``mast=..., lever_arm=...``)."""
+        with self._lock:
+            self._config = dataclasses.replace(self._config, **changes)
+            self._version += 1
+            return self._config
+
+    def load_scenario(self, name: str) -> Config:
+        config = Config.from_scenario(name)
+        with self._lock:
+            self._config = config
+            self._t = 0.0
+            self._version += 1
+            return config
+
+    def set_time(self, t: float) -> None:
+        with self._lock:
+            self._t = float(np.clip(t, 0.0, self._config.duration))
+            self._version += 1
+
+    def set_playing(self, playing: bool) -> None:
+        with self._lock:
+            self._playing = bool(playing)
+            self._version += 1
+
+    def set_speed(self, speed: float) -> None:
+        with self._lock:
+            self._speed = float(speed)
+
+    def advance(self, dt: float) -> float:
+        """Move time on by ``dt * speed`` when playing (wrapping at the duration)."""
+        with self._lock:
+            if self._playing:
+                d = self._config.duration
+                self._t = (self._t + dt * self._speed) % d if d > 0 else 0.0
+            return self._t

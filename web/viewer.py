@@ -1,0 +1,203 @@
+"""The tacan-platform viewer: a viser server, its scene, GUI and a 30 Hz animation loop.
+
+``run_viewer(host, port, scenario)`` blocks (``tacan view``);
+``start_viewer(host=..., port=..., scenario=...)`` returns a :class:`Viewer`
+handle at once with the animation in a background thread (``tacan serve``).
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+import time
+
+import numpy as np
+import viser
+
+from .cameras import CameraRig
+from .controls import Controls
+from .model import DEFAULT_SCENARIO, Frame, ViewerState, evaluate
+from .plots import Plots, readout_markdown, target_label
+from .scene import Scene
+
+log = logging.getLogger(__name__)
+
+FPS = 30.0
+READOUT_HZ = 10.0
+PLOT_HZ = 4.0
+TIME_SLIDER_HZ = 4.0
+LABEL_HZ = 4.0
+
+
+def _rest_height(config) -> float:
+    return float(np.asarray(config.track.position, dtype=float).reshape(3)[2])
+
+
+def _target_heading(config) -> float:
+    v = np.asarray(config.target.velocity, dtype=float).reshape(3)
+    return float(np.arctan2(v[1], v[0])) if np.hypot(v[0], v[1]) > 1e-6 else 0.0
+
+
+class Viewer:
+    """A running viewer. ``stop()`` ends the loop and frees the port."""
+
+    def __init__(self, host: str = "127.0.0.1", port: int = 8080, scenario: str = DEFAULT_SCENARIO,
+                 autoplay: bool = True, fps: float = FPS, verbose: bool = False) -> None:
+        self.fps = float(fps)
+        self.state = ViewerState(scenario, playing=autoplay)
+        self.server = viser.ViserServer(host=host, port=port, label="tacan-platform viewer", verbose=verbose)
+        cfg = self.state.config
+        self._render_lock = threading.RLock()
+        self.scene = Scene(self.server, cfg.mast, _rest_height(cfg))
+        self.cameras = CameraRig(self.server)
+        self.controls = Controls(self.server, self.state, on_camera=self.cameras.request)
+        self.controls.set_playing_label(autoplay)
+        self.plots: Plots = self.controls.plots
+        self.frame: Frame | None = None
+        self.frames_rendered = 0
+        self.errors = 0
+        self.last_error: str | None = None
+        self._last_version = -1
+        self._last_config = None
+        self._next = {"readout": 0.0, "plot": 0.0, "slider": 0.0, "label": 0.0}
+        self.render_now(force_side_panels=True)
+        self.cameras.set_initial(self.frame.poses)
+
+        @self.server.on_client_connect
+        def _(client: viser.ClientHandle) -> None:
+            self.cameras.connect(client.client_id)
+
+        @self.server.on_client_disconnect
+        def _(client: viser.ClientHandle) -> None:
+            self.cameras.disconnect(client.client_id)
+
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._loop, name="tacan-viewer-animation", daemon=True)
+        self._thread.start()
+
+    # --- public handle ------------------------------------------------------------
+
+    @property
+    def port(self) -> int:
+        return self.server.get_port()
+
+    @property
+    def host(self) -> str:
+        return self.server.get_host()
+
+    @property
+    def url(self) -> str:
+        return f"http://{self.host}:{self.port}"
+
+    def stop(self) -> None:
+        self._stop.set()
+        if self._thread.is_alive() and threading.current_thread() is not self._thread:
+            self._thread.join(timeout=2.0)
+        self.server.stop()
+
+    def set_time(self, t: float) -> None:
+        self.state.set_time(t)
+
+    def pause(self) -> None:
+        self.state.set_playing(False)
+        self.controls.set_playing_label(False)
+
+    def play(self) -> None:
+        self.state.set_playing(True)
+        self.controls.set_playing_label(True)
+
+    # --- frames -------------------------------------------------------------------
+
+    def render_now(self, force_side_panels: bool = False) -> Frame:
+        """Evaluate the current state and push it to the scene (and readouts)."""
+        with self._render_lock:
+            snap = self.state.snapshot()
+            cfg = snap.config
+            if cfg is not self._last_config:
+                self.scene.set_geometry(cfg.mast, _rest_height(cfg))
+                if self._last_config is not None and cfg.scenario != self._last_config.scenario:
+                    self.controls.time.max = max(cfg.duration, 0.1)
+            frame = evaluate(cfg, snap.t)
+            now = time.monotonic()
+            changed = snap.version != self._last_version
+            due = {k: force_side_panels or changed or now >= v for k, v in self._next.items()}
+            with self.server.atomic():
+                label = target_label(frame) if due["label"] else None
+                self.scene.apply(frame.poses, frame.heave, label=label, target_heading=_target_heading(cfg))
+                self.cameras.update(frame.poses)
+                if due["readout"]:
+                    self.controls.readout.content = readout_markdown(frame, cfg)
+                if due["slider"]:
+                    self.controls.set_time_display(frame.t)
+            if due["plot"]:
+                self.plots.update(cfg, frame.t)
+            for k, hz in (("readout", READOUT_HZ), ("plot", PLOT_HZ), ("slider", TIME_SLIDER_HZ), ("label", LABEL_HZ)):
+                if due[k]:
+                    self._next[k] = now + 1.0 / hz
+            self.frame = frame
+            self._last_config = cfg
+            self._last_version = snap.version
+            self.frames_rendered += 1
+            return frame
+
+    def _loop(self) -> None:
+        period = 1.0 / self.fps
+        next_t = time.perf_counter()
+        last = next_t
+        while not self._stop.is_set():
+            now = time.perf_counter()
+            self.state.advance(now - last)
+            last = now
+            snap = self.state.snapshot()
+            if snap.playing or snap.version != self._last_version:
+                try:
+                    self.render_now()
+                except Exception as exc:  # keep animating; show the problem in the readout
+                    self.errors += 1
+                    self.last_error = f"{type(exc).__name__}: {exc}"
+                    log.exception("viewer frame failed")
+                    try:
+                        self.controls.readout.content = f"**model error:** {self.last_error}"
+                        self._last_version = snap.version
+                    except Exception:  # pragma: no cover
+                        pass
+            next_t += period
+            delay = next_t - time.perf_counter()
+            if delay < -period:  # fell behind: do not try to catch up in a burst
+                next_t = time.perf_counter()
+                delay = 0.0
+            self._stop.wait(max(delay, 0.0))
+
+
+def start_viewer(host: str = "127.0.0.1", port: int = 8080, scenario: str = DEFAULT_SCENARIO,
+                 **kwargs) -> Viewer:
+    """Start the viewer and return at once; the animation runs in a background thread."""
+    return Viewer(host=host, port=port, scenario=scenario, **kwargs)
+
+
+def run_viewer(host: str = "127.0.0.1", port: int = 8080, scenario: str = DEFAULT_SCENARIO) -> None:
+    """Start the viewer and block until Ctrl-C (``tacan view``)."""
+    viewer = start_viewer(host=host, port=port, scenario=scenario)
+    print(f"tacan viewer: {viewer.url}  (scenario {scenario}; Ctrl-C to stop)", flush=True)
+    try:
+        while True:
+            time.sleep(1.0)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        viewer.stop()
+
+
+def main(argv: list[str] | None = None) -> None:
+    import argparse
+
+    ap = argparse.ArgumentParser(prog="python -m web.viewer", description="tacan-platform 3-D viewer")
+    ap.add_argument("--host", default="127.0.0.1")
+    ap.add_argument("--port", type=int, default=8080)
+    ap.add_argument("--scenario", default=DEFAULT_SCENARIO)
+    args = ap.parse_args(argv)
+    run_viewer(args.host, args.port, args.scenario)
+
+
+if __name__ == "__main__":
+    main()
