@@ -1,0 +1,317 @@
+"""The FastAPI application: ``/solve``, ``/simulate``, ``/scenarios``, ``/health``.
+
+Run it with ``tacan serve`` or ``uvicorn server.app:app``. ``create_app`` builds
+an instance for given settings (the tests use it); the module-level ``app``
+reads its settings from the environment (see ``server.settings``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hmac
+import json
+import math
+from typing import Any, Callable, Iterator
+
+import numpy as np
+
+from fastapi import Depends, FastAPI, Request
+from fastapi.exceptions import RequestValidationError
+from fastapi.middleware.cors import CORSMiddleware
+from fastapi.responses import JSONResponse, Response, StreamingResponse
+from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
+from pydantic import ValidationError
+from starlette.concurrency import run_in_threadpool
+
+import tacan_core as core
+
+from . import convert, errors, schemas
+from .csv_stream import iter_csv
+from .errors import DomainError
+from .settings import Settings
+
+API_DESCRIPTION = """\
+Kinematics of a ship-borne stabilised (TACAN) antenna platform, after Jin, Guo and
+Chen (2002), as a service. Degrees, metres and seconds on the wire; every field's
+unit is in its name. Positions are NED (x north, y east, z down).
+
+Errors: 422 in FastAPI's standard shape `{"detail": [{"loc", "msg", "type"}]}` for
+schema *and* domain errors; 404 unknown scenario; 413 body too large; 401 missing or
+wrong bearer token (only when the server has `TACAN_API_TOKEN`). See docs/api.md.
+"""
+
+_ERROR = {"description": "error", "content": {"application/json": {"schema": {
+    "type": "object", "properties": {"detail": {"type": "string"}}, "required": ["detail"]}}}}
+_COMMON_RESPONSES: dict[int | str, dict[str, Any]] = {
+    400: {**_ERROR, "description": "the body could not be parsed"},
+    401: {**_ERROR, "description": "missing or wrong bearer token (only when TACAN_API_TOKEN is set)"},
+    413: {**_ERROR, "description": "request body larger than TACAN_MAX_BODY_BYTES"},
+}
+_SMALL_SOLVE = 2000  # batches up to this size are solved on the event loop
+
+
+class FastJSONResponse(JSONResponse):
+    """Compact JSON; a non-finite number in the result becomes a 422, never a 500."""
+
+    def render(self, content: Any) -> bytes:
+        return json.dumps(content, ensure_ascii=False, allow_nan=False, separators=(",", ":")).encode("utf-8")
+
+
+def _json(content: Any) -> Response:
+    try:
+        return FastJSONResponse(content)
+    except ValueError:
+        raise DomainError(("body",), "the computation gave a non-finite result for this input") from None
+
+
+class BodyLimitMiddleware:
+    """Answer 413 to any request whose body is larger than ``max_bytes``.
+
+    The body is buffered (it is parsed whole anyway) and replayed to the app,
+    so a client that sends no ``Content-Length`` is bounded too.
+    """
+
+    def __init__(self, app: Callable, max_bytes: int):
+        self.app = app
+        self.max_bytes = max_bytes
+
+    async def _reject(self, send: Callable) -> None:
+        body = json.dumps({"detail": f"request body larger than {self.max_bytes} bytes "
+                                     "(TACAN_MAX_BODY_BYTES)"}).encode()
+        await send({"type": "http.response.start", "status": 413,
+                    "headers": [(b"content-type", b"application/json"),
+                                (b"content-length", str(len(body)).encode()),
+                                (b"connection", b"close")]})
+        await send({"type": "http.response.body", "body": body})
+
+    async def __call__(self, scope: dict, receive: Callable, send: Callable) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        for name, value in scope.get("headers", ()):
+            if name == b"content-length":
+                try:
+                    declared = int(value)
+                except ValueError:
+                    declared = 0
+                if declared > self.max_bytes:
+                    await self._reject(send)
+                    return
+        chunks: list[bytes] = []
+        size = 0
+        more = True
+        while more:
+            message = await receive()
+            if message["type"] != "http.request":  # disconnect
+                return
+            chunk = message.get("body", b"")
+            size += len(chunk)
+            if size > self.max_bytes:
+                await self._reject(send)
+                return
+            chunks.append(chunk)
+            more = message.get("more_body", False)
+        body = b"".join(chunks)
+        sent = False
+
+        async def replay() -> dict:
+            nonlocal sent
+            if not sent:
+                sent = True
+                return {"type": "http.request", "body": body, "more_body": False}
+            return await receive()
+
+        await self.app(scope, replay, send)
+
+
+def _wants_csv(accept: str | None) -> bool:
+    """True when the Accept header prefers ``text/csv`` over JSON."""
+    if not accept:
+        return False
+    best: dict[str, float] = {}
+    for part in accept.split(","):
+        fields = part.strip().split(";")
+        media = fields[0].strip().lower()
+        q = 1.0
+        for p in fields[1:]:
+            k, _, v = p.strip().partition("=")
+            if k.strip() == "q":
+                try:
+                    q = float(v)
+                except ValueError:
+                    q = 0.0
+        best[media] = max(q, best.get(media, 0.0))
+    csv_q = best.get("text/csv", 0.0)
+    json_q = max(best.get("application/json", 0.0), best.get("*/*", 0.0) - 1e-3, best.get("application/*", 0.0))
+    return csv_q > 0 and csv_q >= json_q
+
+
+def _deep_merge(base: dict[str, Any], override: dict[str, Any]) -> dict[str, Any]:
+    out = dict(base)
+    for k, v in override.items():
+        if isinstance(v, dict) and isinstance(out.get(k), dict):
+            out[k] = _deep_merge(out[k], v)
+        else:
+            out[k] = v
+    return out
+
+
+def create_app(settings: Settings | None = None) -> FastAPI:
+    """Build the application.
+
+    Parameters
+    ----------
+    settings : Settings, optional
+        Limits, token and CORS; read from the environment when omitted.
+
+    Returns
+    -------
+    FastAPI
+        The ASGI application.
+    """
+    settings = Settings.from_env() if settings is None else settings
+    version = getattr(core, "__version__", "unknown")
+    app = FastAPI(title="tacan-platform API", version=version, description=API_DESCRIPTION)
+    app.state.settings = settings
+    errors.install(app)
+
+    bearer = HTTPBearer(auto_error=False, description="only when the server sets TACAN_API_TOKEN")
+
+    async def require_token(credentials: HTTPAuthorizationCredentials | None = Depends(bearer)) -> None:
+        token = settings.api_token
+        if token is None:
+            return
+        given = credentials.credentials if credentials is not None else ""
+        if credentials is None or credentials.scheme.lower() != "bearer" or not hmac.compare_digest(
+                given.encode(), token.encode()):
+            raise errors.Unauthorized()
+
+    secured = [Depends(require_token)]
+
+    # ------------------------------------------------------------------ /health
+    @app.get("/health", response_model=schemas.HealthOut, tags=["service"],
+             summary="Liveness, version and limits (never needs a token)")
+    async def health() -> Response:
+        return _json({"status": "ok", "version": version, "auth_required": settings.api_token is not None,
+                      "limits": {"max_solve_samples": settings.max_solve_samples,
+                                 "max_simulate_samples": settings.max_simulate_samples,
+                                 "max_simulate_json_samples": settings.max_simulate_json_samples,
+                                 "max_body_bytes": settings.max_body_bytes}})
+
+    # ------------------------------------------------------------------ /solve
+    def _solve(req: schemas.SolveRequest, n: int | None) -> dict[str, Any]:
+        mast, ship, target = convert.solve_inputs(req)
+        try:
+            sol = core.solve(mast, ship, target, lever_arm=req.lever_arm, model=req.model)
+        except ValueError as exc:
+            raise errors.domain_error_from(exc, convert.SOLVE_FIELDS) from None
+        return convert.solution_to_wire(sol, n)
+
+    @app.post("/solve", response_model=schemas.SolveResponse, tags=["kinematics"], dependencies=secured,
+              responses={**_COMMON_RESPONSES},
+              summary="Command and gimbal angles and pointing error for ship states and targets")
+    async def solve(req: schemas.SolveRequest) -> Response:
+        """One sample, or a batch: list-valued fields broadcast like numpy arrays."""
+        n = convert.solve_samples(req, settings.max_solve_samples)
+        if n is not None and n > _SMALL_SOLVE:
+            body = await run_in_threadpool(_solve, req, n)
+            return await run_in_threadpool(_json, body)
+        return _json(_solve(req, n))
+
+    # ------------------------------------------------------------------ /scenarios
+    @app.get("/scenarios", response_model=schemas.ScenarioList, tags=["scenarios"], dependencies=secured,
+             responses={401: _COMMON_RESPONSES[401]}, summary="Every preset with every parameter")
+    async def scenarios() -> Response:
+        return _json({"scenarios": [convert.scenario_to_wire(s) for s in core.SCENARIOS.values()]})
+
+    @app.get("/scenarios/{name}", response_model=schemas.ScenarioOut, tags=["scenarios"], dependencies=secured,
+             responses={401: _COMMON_RESPONSES[401], 404: {**_ERROR, "description": "unknown scenario"}},
+             summary="One preset")
+    async def scenario(name: str) -> Response:
+        return _json(convert.scenario_to_wire(_get_scenario(name)))
+
+    # ------------------------------------------------------------------ /simulate
+    @app.post("/simulate", response_model=schemas.SimulateResponse, tags=["kinematics"], dependencies=secured,
+              responses={**_COMMON_RESPONSES, 404: {**_ERROR, "description": "unknown scenario"},
+                         200: {"description": "the time series as JSON columns, or as CSV with "
+                                              "`Accept: text/csv`",
+                               "content": {"text/csv": {"schema": {"type": "string"}}}}},
+              summary="Run a preset, or a preset with overrides, or a fully specified simulation")
+    def simulate(req: schemas.SimulateRequest, request: Request) -> Response:
+        """The time series as JSON columns, or CSV (streamed) with ``Accept: text/csv``."""
+        as_csv = _wants_csv(request.headers.get("accept"))
+        overrides = req.model_dump(exclude_unset=True, exclude={"scenario"})
+        base: dict[str, Any] = {}
+        if req.scenario is not None:
+            base = convert.scenario_to_wire(_get_scenario(req.scenario))
+            base.pop("name")
+            base.pop("description")
+        try:
+            params = schemas.SimulationParameters.model_validate(_deep_merge(base, overrides))
+        except ValidationError as exc:
+            raise RequestValidationError(
+                [{**e, "loc": ("body",) + tuple(e["loc"])} for e in exc.errors()]) from None
+        limit = settings.max_simulate_samples if as_csv else min(settings.max_simulate_samples,
+                                                                 settings.max_simulate_json_samples)
+        n = round(params.duration_s * params.rate_hz)
+        if n < 1:
+            raise DomainError(("body", "duration_s"), f"duration_s * rate_hz = {params.duration_s * params.rate_hz:g}"
+                                                      " gives no sample; need at least 1")
+        if n > limit:
+            hint = "" if as_csv or limit == settings.max_simulate_samples else \
+                " for JSON (TACAN_MAX_SIMULATE_JSON_SAMPLES); ask for CSV with 'Accept: text/csv' for more"
+            raise DomainError(("body", "duration_s"),
+                              f"too many samples: duration_s * rate_hz = {n} > {limit}"
+                              f"{hint or ' (TACAN_MAX_SIMULATE_SAMPLES)'}")
+        try:
+            res = core.simulate(**convert.simulation_inputs(params), max_samples=limit)
+        except ValueError as exc:
+            raise errors.domain_error_from(exc, convert.SIMULATE_FIELDS) from None
+        columns = convert.simulation_columns(res)
+        summary = convert.summary_to_wire(res.summary)
+        if not all(math.isfinite(v) for v in _flat_numbers(summary)) or not all(
+                bool(np.isfinite(col).all()) for _, col, _ in columns):
+            raise DomainError(("body",), "the simulation gave a non-finite result for this input")
+        if as_csv:
+            headers = {
+                "X-Tacan-Samples": str(n),
+                "X-Tacan-Max-Pointing-Error-Deg": repr(summary["max_pointing_error_deg"]),
+                "X-Tacan-Rms-Pointing-Error-Deg": repr(summary["rms_pointing_error_deg"]),
+                "Content-Disposition": 'attachment; filename="simulation.csv"',
+            }
+            return StreamingResponse(iter_csv([c[0] for c in columns], [c[1] for c in columns],
+                                              [c[2] for c in columns]),
+                                     media_type="text/csv; charset=utf-8", headers=headers)
+        return _json({
+            "scenario": req.scenario,
+            "parameters": params.model_dump(),
+            "samples": n,
+            "columns": {name: col.tolist() for name, col, _ in columns},
+            "summary": summary,
+        })
+
+    if settings.cors_origins:
+        app.add_middleware(CORSMiddleware, allow_origins=list(settings.cors_origins), allow_methods=["GET", "POST"],
+                           allow_headers=["Authorization", "Content-Type", "Accept"],
+                           expose_headers=["X-Tacan-Samples", "X-Tacan-Max-Pointing-Error-Deg",
+                                           "X-Tacan-Rms-Pointing-Error-Deg"])
+    app.add_middleware(BodyLimitMiddleware, max_bytes=settings.max_body_bytes)
+    return app
+
+
+def _get_scenario(name: str) -> Any:
+    try:
+        return core.get_scenario(name)
+    except core.UnknownScenarioError:
+        raise errors.NotFound(f"unknown scenario {name!r}; known: {', '.join(sorted(core.SCENARIOS))}") from None
+
+
+def _flat_numbers(d: Any) -> Iterator[Any]:
+    if isinstance(d, dict):
+        for v in d.values():
+            yield from _flat_numbers(v)
+    else:
+        yield d
+
+
+app = create_app()

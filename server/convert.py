@@ -1,0 +1,273 @@
+"""Conversions between the wire (degrees, metres, JSON) and tacan_core (radians, numpy).
+
+No kinematics here: only unit conversion, broadcasting checks and reshaping.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+import tacan_core as core
+
+from . import schemas
+from .errors import DomainError
+
+_rad = math.radians
+
+
+# ------------------------------------------------------------------ helpers
+def _to_rad(v: float | np.ndarray) -> float | np.ndarray:
+    """Degrees to radians, keeping python floats as floats (tacan_core's fast path)."""
+    return _rad(v) if isinstance(v, float) else np.radians(v)
+
+
+def _scalar_out(v: Any, scale: float = 1.0) -> Any:
+    """A core output as JSON: a float for a scalar, a list for a batch."""
+    a = np.asarray(v)
+    if a.ndim == 0:
+        return float(a) * scale if scale != 1.0 else float(a)
+    return (a * scale).tolist() if scale != 1.0 else a.tolist()
+
+
+_DEG = 180.0 / math.pi
+
+
+def mast_to_core(m: schemas.MastIn) -> core.Mast:
+    """The wire mast (metres, degrees) as a ``tacan_core.Mast`` (metres, radians)."""
+    return core.Mast(offset=m.offset_m, bearing=_rad(m.bearing_deg), height=m.height_m)
+
+
+def mast_to_wire(m: core.Mast) -> dict[str, float]:
+    return {"offset_m": float(m.offset), "bearing_deg": math.degrees(m.bearing), "height_m": float(m.height)}
+
+
+# ------------------------------------------------------------------ /solve
+#: tacan_core field names of solve() inputs -> wire location after "body".
+SOLVE_FIELDS: dict[str, tuple[str, ...]] = {
+    "mast": ("mast",),
+    "mast.offset": ("mast", "offset_m"),
+    "mast.bearing": ("mast", "bearing_deg"),
+    "mast.height": ("mast", "height_m"),
+    "ship": ("ship",),
+    "ship.position": ("ship", "position_m"),
+    "ship.heading": ("ship", "heading_deg"),
+    "ship.roll": ("ship", "roll_deg"),
+    "ship.pitch": ("ship", "pitch_deg"),
+    "ship.yaw": ("ship", "yaw_deg"),
+    "target": ("target_m",),
+    "model": ("model",),
+    "lever_arm": ("lever_arm",),
+}
+
+
+def solve_samples(req: schemas.SolveRequest, max_samples: int) -> int | None:
+    """Number of samples of a batch request (None for a scalar one), checked.
+
+    Raises
+    ------
+    DomainError
+        The batch lengths do not broadcast, or there are more than ``max_samples``.
+    """
+    ship = req.ship
+    lengths = {
+        "ship.position_m": ship.position_m.shape[0] if isinstance(ship.position_m, np.ndarray) else None,
+        "ship.heading_deg": ship.heading_deg.shape[0] if isinstance(ship.heading_deg, np.ndarray) else None,
+        "ship.roll_deg": ship.roll_deg.shape[0] if isinstance(ship.roll_deg, np.ndarray) else None,
+        "ship.pitch_deg": ship.pitch_deg.shape[0] if isinstance(ship.pitch_deg, np.ndarray) else None,
+        "ship.yaw_deg": ship.yaw_deg.shape[0] if isinstance(ship.yaw_deg, np.ndarray) else None,
+        "target_m": req.target_m.shape[0] if isinstance(req.target_m, np.ndarray) else None,
+    }
+    given = {k: n for k, n in lengths.items() if n is not None}
+    if not given:
+        return None
+    try:
+        (n,) = np.broadcast_shapes(*((k,) for k in given.values()))
+    except ValueError:
+        listing = ", ".join(f"{k} has {n}" for k, n in given.items())
+        raise DomainError(("body",), f"batch lengths do not broadcast: {listing} samples "
+                                     "(each list must have the same length, or length 1)") from None
+    if n > max_samples:
+        raise DomainError(("body",), f"too many samples: {n} > {max_samples} (TACAN_MAX_SOLVE_SAMPLES)")
+    return int(n)
+
+
+def solve_inputs(req: schemas.SolveRequest) -> tuple[core.Mast, core.ShipState, Any]:
+    """The core inputs of a ``/solve`` request (radians)."""
+    s = req.ship
+    ship = core.ShipState(
+        position=s.position_m,
+        heading=_to_rad(s.heading_deg),
+        roll=_to_rad(s.roll_deg),
+        pitch=_to_rad(s.pitch_deg),
+        yaw=_to_rad(s.yaw_deg),
+    )
+    return mast_to_core(req.mast), ship, req.target_m
+
+
+def _batched(v: Any, n: int | None, scale: float = 1.0, vector: bool = False) -> Any:
+    """Broadcast a core output to the batch length (a scalar request keeps scalars)."""
+    if n is None:
+        return _scalar_out(v, scale)
+    a = np.asarray(v)
+    shape = (n, 3) if vector else (n,)
+    a = np.broadcast_to(a, shape)
+    return (a * scale).tolist() if scale != 1.0 else a.tolist()
+
+
+def solution_to_wire(sol: core.Solution, n: int | None) -> dict[str, Any]:
+    """A ``tacan_core.Solution`` as the ``/solve`` response body (degrees, metres)."""
+    flags = sol.flags.as_dict()
+    return {
+        "samples": n,
+        "command": {"azimuth_deg": _batched(sol.azimuth, n, _DEG),
+                    "elevation_deg": _batched(sol.elevation, n, _DEG)},
+        "gimbal": {"alpha_deg": _batched(sol.alpha, n, _DEG), "gamma_deg": _batched(sol.gamma, n, _DEG),
+                   "beta_deg": _batched(sol.beta, n, _DEG)},
+        "platform_centre_m": _batched(sol.platform_centre, n, vector=True),
+        "true_platform_centre_m": _batched(sol.true_platform_centre, n, vector=True),
+        "range_m": _batched(sol.range, n),
+        "pointing_error_deg": _batched(sol.pointing_error, n, _DEG),
+        "boresight": _batched(sol.boresight, n, vector=True),
+        "line_of_sight": _batched(sol.line_of_sight, n, vector=True),
+        "flags": {"zenith": _bools(flags["zenith"], n), "gimbal_lock": _bools(flags["gimbal_lock"], n)},
+    }
+
+
+def _bools(v: Any, n: int | None) -> Any:
+    a = np.asarray(v, dtype=bool)
+    if n is None:
+        return bool(a)
+    return np.broadcast_to(a, (n,)).tolist()
+
+
+# ------------------------------------------------------------------ scenarios
+def _harmonic_to_wire(h: Any, unit: str) -> dict[str, float] | None:
+    if h is None:
+        return None
+    amp = math.degrees(h.amplitude) if unit == "deg" else float(h.amplitude)
+    return {f"amplitude_{unit}": amp, "period_s": float(h.period), "phase_deg": math.degrees(h.phase)}
+
+
+def _vec(v: Any) -> list[float]:
+    return [float(x) for x in np.asarray(v, dtype=float).reshape(3)]
+
+
+def scenario_to_wire(sc: core.Scenario) -> dict[str, Any]:
+    """Every parameter of a preset in wire units (the ``ScenarioOut`` shape)."""
+    m = sc.motion
+    return {
+        "name": sc.name,
+        "description": sc.description,
+        "mast": mast_to_wire(sc.mast),
+        "track": {
+            "position_m": _vec(sc.track.position),
+            "heading_deg": math.degrees(sc.track.heading),
+            "speed_mps": float(sc.track.speed),
+            "turn_rate_deg_s": math.degrees(sc.track.turn_rate),
+        },
+        "motion": {
+            **{k: _harmonic_to_wire(getattr(m, k), "deg") for k in ("roll", "pitch", "yaw")},
+            **{k: _harmonic_to_wire(getattr(m, k), "m") for k in ("heave", "sway", "surge")},
+        },
+        "target": {"position_m": _vec(sc.target.position), "velocity_mps": _vec(sc.target.velocity)},
+        "compensation": {"lever_arm": bool(sc.lever_arm), "translation": bool(sc.translation)},
+        "model": sc.model,
+        "duration_s": float(sc.duration),
+        "rate_hz": float(sc.rate),
+    }
+
+
+def _harmonic_to_core(h: schemas.HarmonicDegIn | schemas.HarmonicMIn | None) -> Any:
+    if h is None:
+        return None
+    amp = _rad(h.amplitude_deg) if isinstance(h, schemas.HarmonicDegIn) else h.amplitude_m
+    return core.Harmonic(amplitude=amp, period=h.period_s, phase=_rad(h.phase_deg))
+
+
+def simulation_inputs(p: schemas.SimulationParameters) -> dict[str, Any]:
+    """Keyword arguments of ``tacan_core.simulate`` for the wire parameters (radians)."""
+    m = p.motion
+    return {
+        "mast": mast_to_core(p.mast),
+        "track": core.ShipTrack(
+            position=tuple(p.track.position_m),
+            heading=_rad(p.track.heading_deg),
+            speed=p.track.speed_mps,
+            turn_rate=_rad(p.track.turn_rate_deg_s),
+        ),
+        "motion": core.HarmonicMotion(**{k: _harmonic_to_core(getattr(m, k)) for k in
+                                         ("roll", "pitch", "yaw", "heave", "sway", "surge")}),
+        "target": core.Target(position=tuple(p.target.position_m), velocity=tuple(p.target.velocity_mps)),
+        "duration": p.duration_s,
+        "rate": p.rate_hz,
+        "lever_arm": p.compensation.lever_arm,
+        "translation": p.compensation.translation,
+        "model": p.model,
+    }
+
+
+#: tacan_core field names of simulate() inputs -> wire location after "body".
+SIMULATE_FIELDS: dict[str, tuple[str, ...]] = {
+    "mast": ("mast",),
+    "mast.offset": ("mast", "offset_m"),
+    "mast.bearing": ("mast", "bearing_deg"),
+    "mast.height": ("mast", "height_m"),
+    "track": ("track",),
+    "track.position": ("track", "position_m"),
+    "track.heading": ("track", "heading_deg"),
+    "track.speed": ("track", "speed_mps"),
+    "track.turn_rate": ("track", "turn_rate_deg_s"),
+    "motion": ("motion",),
+    "target": ("target",),
+    "target.position": ("target", "position_m"),
+    "target.velocity": ("target", "velocity_mps"),
+    "duration": ("duration_s",),
+    "rate": ("rate_hz",),
+    "samples": ("duration_s",),
+    "max_samples": ("duration_s",),
+    "model": ("model",),
+}
+for _dof in ("roll", "pitch", "yaw", "heave", "sway", "surge"):
+    _unit = "amplitude_deg" if _dof in ("roll", "pitch", "yaw") else "amplitude_m"
+    SIMULATE_FIELDS[f"motion.{_dof}"] = ("motion", _dof)
+    SIMULATE_FIELDS[f"motion.{_dof}.amplitude"] = ("motion", _dof, _unit)
+    SIMULATE_FIELDS[f"motion.{_dof}.period"] = ("motion", _dof, "period_s")
+    SIMULATE_FIELDS[f"motion.{_dof}.phase"] = ("motion", _dof, "phase_deg")
+
+
+def simulation_columns(res: core.SimulationResult) -> list[tuple[str, np.ndarray, int]]:
+    """The time series of a result in wire units: (name, values, CSV decimals) per column."""
+    sol = res.solution
+    pos = np.asarray(res.position)
+    f = np.asarray(sol.true_platform_centre)
+    values = {
+        "t_s": res.t,
+        "heading_deg": np.degrees(res.heading),
+        "roll_deg": np.degrees(res.roll),
+        "pitch_deg": np.degrees(res.pitch),
+        "yaw_deg": np.degrees(res.yaw),
+        "h_x_m": pos[:, 0], "h_y_m": pos[:, 1], "h_z_m": pos[:, 2],
+        "f_x_m": f[:, 0], "f_y_m": f[:, 1], "f_z_m": f[:, 2],
+        "azimuth_deg": np.degrees(sol.azimuth),
+        "elevation_deg": np.degrees(sol.elevation),
+        "alpha_deg": np.degrees(sol.alpha),
+        "gamma_deg": np.degrees(sol.gamma),
+        "beta_deg": np.degrees(sol.beta),
+        "pointing_error_deg": np.degrees(sol.pointing_error),
+    }
+    n = np.shape(res.t)[0]
+    return [(name, np.broadcast_to(np.asarray(values[name], dtype=np.float64), (n,)), dec)
+            for name, dec in schemas.SIMULATION_COLUMNS]
+
+
+def summary_to_wire(s: core.Summary) -> dict[str, Any]:
+    """A ``tacan_core.Summary`` in degrees."""
+    return {
+        "max_pointing_error_deg": math.degrees(s.max_pointing_error),
+        "rms_pointing_error_deg": math.degrees(s.rms_pointing_error),
+        "peak_rate_deg_s": {k: math.degrees(s.peak_rate[k]) for k in ("alpha", "gamma", "beta")},
+        "peak_acceleration_deg_s2": {k: math.degrees(s.peak_acceleration[k]) for k in ("alpha", "gamma", "beta")},
+    }

@@ -1,0 +1,422 @@
+"""Pydantic models of the wire contract: degrees, metres, seconds; units in the names.
+
+Every request model forbids unknown fields, so a misspelt field is a 422 naming
+it rather than a silently ignored input. Numbers must be JSON numbers (strings
+are refused), finite, and within the magnitude bounds below, which keep every
+computation far from float64 overflow.
+
+Batch fields (``position_m``, ``target_m`` and the attitude angles of
+``/solve``) take one value or a list of values; they are validated with numpy,
+so that a 10^5-sample batch costs milliseconds, and their JSON schema is
+written out by hand.
+"""
+
+from __future__ import annotations
+
+import math
+from itertools import chain
+from typing import Annotated, Any, Literal, Optional, Union
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, PlainValidator, WithJsonSchema, create_model
+from pydantic.fields import FieldInfo
+from pydantic_core import PydanticCustomError
+
+#: Largest magnitude of any length or position component [m].
+MAX_LENGTH_M = 1e8
+#: Largest magnitude of any angle [deg].
+MAX_ANGLE_DEG = 1e6
+#: Largest magnitude of a speed or velocity component [m/s].
+MAX_SPEED_MPS = 1e5
+#: Largest magnitude of a turn rate [deg/s].
+MAX_TURN_RATE_DEG_S = 1e4
+#: Largest period of a harmonic [s].
+MAX_PERIOD_S = 1e7
+#: Largest simulated duration [s].
+MAX_DURATION_S = 1e7
+#: Largest sample rate [Hz].
+MAX_RATE_HZ = 1e6
+
+MODEL_NAMES = ("exact", "paper")
+ModelName = Literal["exact", "paper"]
+
+_STRICT = ConfigDict(extra="forbid")
+
+
+def _bounded(bound: float, *, ge: float | None = None, gt: float | None = None, description: str = "") -> Any:
+    """A finite float type within ``[-bound, bound]`` (or the given lower bound)."""
+    low = {"ge": -bound} if ge is None and gt is None else ({"ge": ge} if ge is not None else {"gt": gt})
+    return Annotated[float, Field(strict=True, allow_inf_nan=False, le=bound, description=description, **low)]
+
+
+Length = _bounded(MAX_LENGTH_M)
+NonNegativeLength = _bounded(MAX_LENGTH_M, ge=0.0)
+Angle = _bounded(MAX_ANGLE_DEG)
+Speed = _bounded(MAX_SPEED_MPS)
+TurnRate = _bounded(MAX_TURN_RATE_DEG_S)
+Period = _bounded(MAX_PERIOD_S, gt=0.0)
+Duration = _bounded(MAX_DURATION_S, gt=0.0)
+Rate = _bounded(MAX_RATE_HZ, gt=0.0)
+Vec3 = Annotated[list[Length], Field(min_length=3, max_length=3)]
+
+
+# ------------------------------------------------------------------ batch fields
+def _fail(kind: str, message: str) -> PydanticCustomError:
+    return PydanticCustomError(kind, message)
+
+
+def _check_numbers(arr: np.ndarray, raw: Any, bound: float, unit: str) -> None:
+    """Refuse non-numeric, boolean, non-finite or out-of-bound values (vectorised)."""
+    if arr.dtype.kind not in "iuf":
+        raise _fail("number_type", "expected numbers")
+    flat = raw if arr.ndim <= 1 else chain.from_iterable(raw)
+    if arr.ndim and any(type(x) is bool for x in flat):
+        raise _fail("number_type", "expected numbers, got a boolean")
+    a = arr.astype(np.float64, copy=False)
+    bad = ~np.isfinite(a)
+    if bad.any():
+        idx = np.argwhere(bad)[0].tolist()
+        raise _fail("finite_number", f"must be finite numbers; not finite at index {idx}")
+    big = np.abs(a) > bound
+    if big.any():
+        idx = np.argwhere(big)[0].tolist()
+        raise _fail("less_than_equal", f"must be within ±{bound:g} {unit}; out of range at index {idx}")
+
+
+def _as_number_or_list(bound: float, unit: str):
+    def validate(v: Any) -> float | np.ndarray:
+        if isinstance(v, bool) or v is None:
+            raise _fail("number_type", "expected a number or a list of numbers")
+        if isinstance(v, (int, float)):
+            x = float(v)
+            if not math.isfinite(x):
+                raise _fail("finite_number", "must be a finite number")
+            if abs(x) > bound:
+                raise _fail("less_than_equal", f"must be within ±{bound:g} {unit}")
+            return x
+        if not isinstance(v, list) or not v:
+            raise _fail("number_type", "expected a number or a non-empty list of numbers")
+        try:
+            arr = np.asarray(v)
+        except (ValueError, TypeError):
+            raise _fail("number_type", "expected a flat list of numbers") from None
+        if arr.ndim != 1:
+            raise _fail("number_type", "expected a flat list of numbers")
+        _check_numbers(arr, v, bound, unit)
+        return arr.astype(np.float64)
+
+    return validate
+
+
+def _as_vector_or_batch(bound: float, unit: str):
+    def validate(v: Any) -> tuple[float, float, float] | np.ndarray:
+        if not isinstance(v, list) or not v:
+            raise _fail("vector_type", "expected [x, y, z] or a non-empty list of [x, y, z]")
+        try:
+            arr = np.asarray(v)
+        except (ValueError, TypeError):
+            raise _fail("vector_type", "expected [x, y, z] or a list of [x, y, z] (ragged list)") from None
+        if arr.ndim not in (1, 2) or arr.shape[-1] != 3:
+            raise _fail("vector_type", f"expected [x, y, z] or a list of [x, y, z], got shape {list(arr.shape)}")
+        _check_numbers(arr, v, bound, unit)
+        if arr.ndim == 1:
+            return (float(v[0]), float(v[1]), float(v[2]))
+        return arr.astype(np.float64)
+
+    return validate
+
+
+def _num_schema(bound: float, unit: str) -> dict[str, Any]:
+    return {"type": "number", "minimum": -bound, "maximum": bound, "description": unit}
+
+
+def _vec_schema(bound: float, unit: str) -> dict[str, Any]:
+    return {"type": "array", "items": _num_schema(bound, unit), "minItems": 3, "maxItems": 3}
+
+
+def NumberOrList(bound: float, unit: str, description: str) -> Any:
+    """A number, or a non-empty list of numbers: one sample or a batch."""
+    schema = {
+        "anyOf": [_num_schema(bound, unit), {"type": "array", "items": _num_schema(bound, unit), "minItems": 1}],
+        "description": description,
+    }
+    return Annotated[Union[float, list[float]], PlainValidator(_as_number_or_list(bound, unit)), WithJsonSchema(schema)]
+
+
+def VectorOrBatch(bound: float, unit: str, description: str) -> Any:
+    """``[x, y, z]``, or a non-empty list of them: one sample or a batch."""
+    schema = {
+        "anyOf": [_vec_schema(bound, unit), {"type": "array", "items": _vec_schema(bound, unit), "minItems": 1}],
+        "description": description,
+    }
+    return Annotated[
+        Union[list[float], list[list[float]]], PlainValidator(_as_vector_or_batch(bound, unit)), WithJsonSchema(schema)
+    ]
+
+
+# ------------------------------------------------------------------ shared parts
+class MastIn(BaseModel):
+    """Where the platform centre f sits on the ship (paper figure 4)."""
+
+    model_config = _STRICT
+    offset_m: NonNegativeLength = Field(description="S [m]: horizontal distance from h to f, >= 0")
+    bearing_deg: Angle = Field(description="P [deg]: direction of f from the bow, positive toward PORT")
+    height_m: NonNegativeLength = Field(description="H [m]: height of f above h, >= 0")
+
+
+# ------------------------------------------------------------------ /solve
+class ShipIn(BaseModel):
+    """The ship's state: one sample, or a batch that broadcasts like numpy."""
+
+    model_config = _STRICT
+    position_m: VectorOrBatch(MAX_LENGTH_M, "m", "h [m, NED]: [x, y, z] or [[x, y, z], ...]")
+    heading_deg: NumberOrList(MAX_ANGLE_DEG, "deg", "K [deg]: heading from north toward east") = 0.0
+    roll_deg: NumberOrList(MAX_ANGLE_DEG, "deg", "φ [deg]: roll about the bow axis, starboard down +") = 0.0
+    pitch_deg: NumberOrList(MAX_ANGLE_DEG, "deg", "θ [deg]: pitch about the starboard axis, bow up +") = 0.0
+    yaw_deg: NumberOrList(MAX_ANGLE_DEG, "deg", "ψ [deg]: yaw about the deck normal") = 0.0
+
+
+class SolveRequest(BaseModel):
+    """A ``/solve`` request."""
+
+    model_config = ConfigDict(
+        extra="forbid",
+        json_schema_extra={
+            "examples": [
+                {
+                    "mast": {"offset_m": 50, "bearing_deg": 60, "height_m": 30},
+                    "ship": {"position_m": [200, 100, -2], "heading_deg": 30, "roll_deg": 10, "pitch_deg": 3,
+                             "yaw_deg": 2},
+                    "target_m": [1000, 500, -150],
+                    "lever_arm": True,
+                    "model": "exact",
+                }
+            ]
+        },
+    )
+    mast: MastIn
+    ship: ShipIn
+    target_m: VectorOrBatch(MAX_LENGTH_M, "m", "A [m, NED]: the target, [x, y, z] or [[x, y, z], ...]")
+    lever_arm: bool = Field(True, strict=True, description="compensate the mast's lever arm (paper section 5)")
+    model: ModelName = Field("exact", description="'exact' (consistent) or 'paper' (as printed)")
+
+
+FloatOrList = Union[float, list[float]]
+BoolOrList = Union[bool, list[bool]]
+VecOrList = Union[list[float], list[list[float]]]
+
+
+class CommandOut(BaseModel):
+    azimuth_deg: FloatOrList = Field(description="Ψk [deg]: from the bow, positive toward starboard")
+    elevation_deg: FloatOrList = Field(description="βk [deg]: above the heading frame's horizontal, up +")
+
+
+class GimbalOut(BaseModel):
+    alpha_deg: FloatOrList = Field(description="α [deg], outer axis about the deck normal, in (-180, 180]")
+    gamma_deg: FloatOrList = Field(description="γ [deg], cross-level about x, in [-90, 90]")
+    beta_deg: FloatOrList = Field(description="β [deg], elevation about y (inner), in (-180, 180]")
+
+
+class FlagsOut(BaseModel):
+    """Per-sample singularity flags, shaped like every other per-sample output."""
+
+    zenith: BoolOrList = Field(description="line of sight vertical: azimuth undefined, set to 0")
+    gimbal_lock: BoolOrList = Field(description="cos γ < 1e-9: α set to 0, β carries the rotation")
+
+
+class SolveResponse(BaseModel):
+    """Scalars for a one-sample request, lists (one entry per sample) for a batch."""
+
+    samples: Optional[int] = Field(description="number of samples of a batch; null for a scalar request")
+    command: CommandOut
+    gimbal: GimbalOut
+    platform_centre_m: VecOrList = Field(description="f [m, NED] the command was computed for")
+    true_platform_centre_m: VecOrList = Field(description="f [m, NED] where the platform really is")
+    range_m: FloatOrList = Field(description="distance from the true f to the target [m]")
+    pointing_error_deg: FloatOrList = Field(description="angle between realised boresight and line of sight [deg]")
+    boresight: VecOrList = Field(description="unit vector [NED] of the realised antenna boresight")
+    line_of_sight: VecOrList = Field(description="unit vector [NED] from the true f to the target")
+    flags: FlagsOut
+
+
+# ------------------------------------------------------------------ scenarios / /simulate
+class HarmonicDegIn(BaseModel):
+    """value(t) = amplitude · sin(2π t / period + phase), an angle."""
+
+    model_config = _STRICT
+    amplitude_deg: Angle
+    period_s: Period
+    phase_deg: Angle = 0.0
+
+
+class HarmonicMIn(BaseModel):
+    """value(t) = amplitude · sin(2π t / period + phase), a displacement."""
+
+    model_config = _STRICT
+    amplitude_m: Length
+    period_s: Period
+    phase_deg: Angle = 0.0
+
+
+class MotionIn(BaseModel):
+    """Wave motion per degree of freedom; null (or absent) means none."""
+
+    model_config = _STRICT
+    roll: Optional[HarmonicDegIn] = None
+    pitch: Optional[HarmonicDegIn] = None
+    yaw: Optional[HarmonicDegIn] = None
+    heave: Optional[HarmonicMIn] = None
+    sway: Optional[HarmonicMIn] = None
+    surge: Optional[HarmonicMIn] = None
+
+
+class TrackIn(BaseModel):
+    """The ship's track: start position and heading, speed along the heading, turn rate."""
+
+    model_config = _STRICT
+    position_m: Vec3 = Field(description="h at t = 0 [m, NED]")
+    heading_deg: Angle = Field(0.0, description="K at t = 0 [deg]")
+    speed_mps: Speed = Field(0.0, description="speed over ground along the heading [m/s]")
+    turn_rate_deg_s: TurnRate = Field(0.0, description="dK/dt [deg/s]")
+
+
+class TargetIn(BaseModel):
+    model_config = _STRICT
+    position_m: Vec3 = Field(description="A at t = 0 [m, NED]")
+    velocity_mps: Vec3 = Field([0.0, 0.0, 0.0], description="[m/s, NED]")
+
+
+class CompensationIn(BaseModel):
+    model_config = _STRICT
+    lever_arm: bool = Field(True, strict=True, description="compensate the lever arm (paper section 5)")
+    translation: bool = Field(True, strict=True, description="compensate ship translation (paper section 6)")
+
+
+class SimulationParameters(BaseModel):
+    """Every parameter of a simulation, in wire units."""
+
+    model_config = _STRICT
+    mast: MastIn
+    track: TrackIn
+    motion: MotionIn = Field(default_factory=MotionIn)
+    target: TargetIn
+    compensation: CompensationIn = Field(default_factory=CompensationIn)
+    model: ModelName = "exact"
+    duration_s: Duration
+    rate_hz: Rate
+
+
+class ScenarioOut(SimulationParameters):
+    """A preset: its name, what it is, and every parameter."""
+
+    model_config = ConfigDict(extra="forbid")
+    name: str
+    description: str
+
+
+def _partial(model: type[BaseModel], name: str) -> type[BaseModel]:
+    """A copy of ``model`` whose fields are all optional (nested models too), for overrides."""
+    fields: dict[str, Any] = {}
+    for field_name, info in model.model_fields.items():
+        ann = info.annotation
+        args = getattr(ann, "__args__", ())
+        inner = next((a for a in args if isinstance(a, type) and issubclass(a, BaseModel)), None)
+        if isinstance(ann, type) and issubclass(ann, BaseModel):
+            ann = Optional[_partial(ann, ann.__name__ + "Override")]
+        elif inner is not None:
+            ann = Optional[_partial(inner, inner.__name__ + "Override")]
+        else:
+            ann = Optional[ann]
+        new = FieldInfo.merge_field_infos(info, default=None)
+        new.default_factory = None
+        fields[field_name] = (ann, new)
+    return create_model(name, __config__=_STRICT, __doc__=f"{model.__name__}, every field optional.", **fields)
+
+
+_SimulationOverrides = _partial(SimulationParameters, "SimulationOverrides")
+
+_SIMULATE_EXAMPLES = [
+    {"scenario": "paper-case-1"},
+    {"scenario": "paper-case-1", "compensation": {"lever_arm": False}, "duration_s": 10, "rate_hz": 50},
+    {
+        "mast": {"offset_m": 50, "bearing_deg": 60, "height_m": 30},
+        "track": {"position_m": [200, 100, -2], "heading_deg": 30, "speed_mps": 8, "turn_rate_deg_s": 0},
+        "motion": {"roll": {"amplitude_deg": 15, "period_s": 8}, "pitch": {"amplitude_deg": 3, "period_s": 5}},
+        "target": {"position_m": [1000, 500, -150], "velocity_mps": [0, 50, 0]},
+        "duration_s": 20,
+        "rate_hz": 100,
+    },
+]
+
+
+class SimulateRequest(_SimulationOverrides):
+    """A ``/simulate`` request: a preset to start from, and/or the parameters that differ.
+
+    Objects merge field by field into the preset (``{"mast": {"height_m": 40}}`` keeps
+    the preset's offset and bearing); a motion entry set to null removes that motion.
+    Without ``scenario`` every required parameter must be given.
+    """
+
+    model_config = ConfigDict(extra="forbid", json_schema_extra={"examples": _SIMULATE_EXAMPLES})
+    scenario: Optional[str] = Field(None, description="name of a preset (GET /scenarios) to start from")
+
+
+#: The time-series columns of /simulate, in order, with the decimals CSV keeps.
+SIMULATION_COLUMNS: tuple[tuple[str, int], ...] = (
+    ("t_s", 9),
+    ("heading_deg", 10),
+    ("roll_deg", 10),
+    ("pitch_deg", 10),
+    ("yaw_deg", 10),
+    ("h_x_m", 6),
+    ("h_y_m", 6),
+    ("h_z_m", 6),
+    ("f_x_m", 6),
+    ("f_y_m", 6),
+    ("f_z_m", 6),
+    ("azimuth_deg", 10),
+    ("elevation_deg", 10),
+    ("alpha_deg", 10),
+    ("gamma_deg", 10),
+    ("beta_deg", 10),
+    ("pointing_error_deg", 10),
+)
+
+ColumnsOut = create_model(
+    "SimulationColumns",
+    __doc__="The time series, one list per column, one entry per sample. f is the true platform centre.",
+    **{name: (list[float], ...) for name, _ in SIMULATION_COLUMNS},
+)
+
+
+class AxesOut(BaseModel):
+    alpha: float
+    gamma: float
+    beta: float
+
+
+class SummaryOut(BaseModel):
+    max_pointing_error_deg: float
+    rms_pointing_error_deg: float
+    peak_rate_deg_s: AxesOut = Field(description="peak |rate| per gimbal axis [deg/s]")
+    peak_acceleration_deg_s2: AxesOut = Field(description="peak |acceleration| per gimbal axis [deg/s²]")
+
+
+class SimulateResponse(BaseModel):
+    scenario: Optional[str] = Field(description="the preset started from, or null")
+    parameters: SimulationParameters = Field(description="every parameter the run used, after overrides")
+    samples: int
+    columns: ColumnsOut
+    summary: SummaryOut
+
+
+# ------------------------------------------------------------------ misc
+class HealthOut(BaseModel):
+    status: Literal["ok"]
+    version: str = Field(description="version of tacan_core")
+    auth_required: bool = Field(description="whether the API endpoints need a bearer token")
+    limits: dict[str, int] = Field(description="max_solve_samples, max_simulate_samples, max_body_bytes")
+
+
+class ScenarioList(BaseModel):
+    scenarios: list[ScenarioOut]

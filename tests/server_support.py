@@ -1,0 +1,95 @@
+"""Helpers shared by the server tests: clients, reference computations, a live uvicorn."""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import os
+import socket
+import subprocess
+import sys
+import time
+import warnings
+from pathlib import Path
+from typing import Any, Iterator
+
+import httpx
+import numpy as np
+
+with warnings.catch_warnings():
+    warnings.simplefilter("ignore")
+    from fastapi.testclient import TestClient
+
+import tacan_core as core
+from server.app import create_app
+from server.settings import Settings
+
+REPO = Path(__file__).resolve().parents[1]
+ATOL_DEG = 1e-9
+
+PAPER_SOLVE = {
+    "mast": {"offset_m": 50, "bearing_deg": 60, "height_m": 30},
+    "ship": {"position_m": [200, 100, -2], "heading_deg": 30, "roll_deg": 10, "pitch_deg": 3, "yaw_deg": 2},
+    "target_m": [1000, 500, -150],
+}
+
+
+def client(**settings: Any) -> TestClient:
+    """An httpx-based client on a fresh ASGI app with the given settings."""
+    return TestClient(create_app(Settings(**settings)), raise_server_exceptions=False)
+
+
+def core_solve(body: dict[str, Any]) -> core.Solution:
+    """tacan_core's own solution of a /solve body (degrees converted here, independently)."""
+    m, s = body["mast"], body["ship"]
+    mast = core.Mast(m["offset_m"], math.radians(m["bearing_deg"]), m["height_m"])
+    ship = core.ShipState(
+        position=np.asarray(s["position_m"], dtype=float),
+        **{k: np.radians(np.asarray(s.get(f"{k}_deg", 0.0), dtype=float)) for k in ("heading", "roll", "pitch", "yaw")},
+    )
+    return core.solve(mast, ship, np.asarray(body["target_m"], dtype=float), lever_arm=body.get("lever_arm", True),
+                      model=body.get("model", "exact"))
+
+
+def assert_deg(wire: Any, radians: Any) -> None:
+    """Wire degrees equal tacan_core radians to ATOL_DEG."""
+    np.testing.assert_allclose(np.asarray(wire, dtype=float), np.degrees(np.asarray(radians)), rtol=0, atol=ATOL_DEG)
+
+
+def free_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@contextlib.contextmanager
+def live_server(env: dict[str, str] | None = None, argv: list[str] | None = None) -> Iterator[str]:
+    """A real uvicorn process on 127.0.0.1 and a free port; yields its base URL."""
+    port = free_port()
+    cmd = argv or [sys.executable, "-m", "uvicorn", "server.app:app", "--host", "127.0.0.1", "--port", str(port),
+                   "--workers", "1", "--log-level", "warning"]
+    cmd = [c.replace("{port}", str(port)) for c in cmd]
+    proc = subprocess.Popen(cmd, cwd=REPO, env={**os.environ, "PYTHONPATH": str(REPO), **(env or {})},
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    url = f"http://127.0.0.1:{port}"
+    try:
+        deadline = time.monotonic() + 30
+        while True:
+            if proc.poll() is not None:
+                raise RuntimeError(f"server exited: {proc.stdout.read().decode(errors='replace')}")
+            try:
+                if httpx.get(url + "/health", timeout=1).status_code == 200:
+                    break
+            except httpx.TransportError:
+                pass
+            if time.monotonic() > deadline:
+                raise RuntimeError("server did not start within 30 s")
+            time.sleep(0.1)
+        yield url
+    finally:
+        proc.terminate()
+        try:
+            proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()

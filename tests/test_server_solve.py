@@ -1,0 +1,230 @@
+"""/solve contract tests against the ASGI app: fields, units, batches, flags, errors."""
+
+from __future__ import annotations
+
+import copy
+import json
+import math
+
+import numpy as np
+import pytest
+
+import tacan_core as core
+from server_support import ATOL_DEG, PAPER_SOLVE, assert_deg, client, core_solve
+
+C = client()
+
+
+def post(body, c=C, **kw):
+    return c.post("/solve", json=body, **kw)
+
+
+def body(**changes):
+    b = copy.deepcopy(PAPER_SOLVE)
+    for k, v in changes.items():
+        if "." in k:
+            outer, inner = k.split(".")
+            b[outer][inner] = v
+        else:
+            b[k] = v
+    return b
+
+
+def check_against_core(b, out):
+    sol = core_solve(b)
+    assert_deg(out["command"]["azimuth_deg"], sol.azimuth)
+    assert_deg(out["command"]["elevation_deg"], sol.elevation)
+    assert_deg(out["gimbal"]["alpha_deg"], sol.alpha)
+    assert_deg(out["gimbal"]["gamma_deg"], sol.gamma)
+    assert_deg(out["gimbal"]["beta_deg"], sol.beta)
+    assert_deg(out["pointing_error_deg"], sol.pointing_error)
+    n = out["samples"]
+    shape = () if n is None else (n,)
+    for key, ref in [("platform_centre_m", sol.platform_centre), ("true_platform_centre_m", sol.true_platform_centre),
+                     ("boresight", sol.boresight), ("line_of_sight", sol.line_of_sight)]:
+        np.testing.assert_allclose(out[key], np.broadcast_to(ref, shape + (3,)), rtol=0, atol=1e-9)
+    np.testing.assert_allclose(out["range_m"], np.broadcast_to(sol.range, shape), rtol=0, atol=1e-9)
+    assert out["flags"]["zenith"] == np.broadcast_to(sol.flags.zenith, shape).tolist()
+    assert out["flags"]["gimbal_lock"] == np.broadcast_to(sol.flags.gimbal_lock, shape).tolist()
+
+
+def test_scalar_request_gives_scalars_equal_to_core():
+    r = post(PAPER_SOLVE)
+    assert r.status_code == 200, r.text
+    out = r.json()
+    assert out["samples"] is None
+    for v in (*out["command"].values(), *out["gimbal"].values(), out["range_m"], out["pointing_error_deg"]):
+        assert isinstance(v, float)
+    assert len(out["platform_centre_m"]) == 3 and isinstance(out["platform_centre_m"][0], float)
+    assert out["flags"] == {"zenith": False, "gimbal_lock": False}
+    check_against_core(PAPER_SOLVE, out)
+
+
+def test_defaults_are_lever_arm_and_exact():
+    out = post(PAPER_SOLVE).json()
+    explicit = post(body(lever_arm=True, model="exact")).json()
+    assert out == explicit
+    assert post(body(lever_arm=False)).json() != out
+
+
+@pytest.mark.parametrize("lever_arm", [True, False])
+@pytest.mark.parametrize("model", list(core.MODELS))
+def test_models_and_lever_arm_match_core(lever_arm, model):
+    b = body(lever_arm=lever_arm, model=model)
+    r = post(b)
+    assert r.status_code == 200, r.text
+    check_against_core(b, r.json())
+
+
+def test_attitude_defaults_to_zero():
+    b = {"mast": PAPER_SOLVE["mast"], "ship": {"position_m": [0, 0, 0]}, "target_m": [1000, 200, -100]}
+    r = post(b)
+    assert r.status_code == 200, r.text
+    check_against_core(b, r.json())
+
+
+def test_batch_broadcasts_like_numpy():
+    rng = np.random.default_rng(3)
+    n = 7
+    b = body(**{"ship.roll_deg": rng.uniform(-30, 30, n).tolist(), "ship.pitch_deg": rng.uniform(-5, 5, n).tolist(),
+                "ship.position_m": rng.uniform(-100, 100, (n, 3)).tolist(), "ship.heading_deg": [45.0],
+                "target_m": [[2000, 300, -500]]})
+    r = post(b)
+    assert r.status_code == 200, r.text
+    out = r.json()
+    assert out["samples"] == n
+    assert len(out["command"]["azimuth_deg"]) == n and len(out["platform_centre_m"]) == n
+    assert len(out["flags"]["zenith"]) == n
+    check_against_core(b, out)
+
+
+def test_batch_of_one_gives_lists():
+    out = post(body(**{"ship.roll_deg": [10]})).json()
+    assert out["samples"] == 1
+    assert isinstance(out["gimbal"]["alpha_deg"], list) and len(out["gimbal"]["alpha_deg"]) == 1
+    assert out["gimbal"]["alpha_deg"][0] == pytest.approx(post(PAPER_SOLVE).json()["gimbal"]["alpha_deg"], abs=ATOL_DEG)
+
+
+def test_batch_of_targets_only():
+    targets = [[1000, 500, -150], [5000, -3000, -800], [-200, 10, -20]]
+    b = body(target_m=targets)
+    out = post(b).json()
+    assert out["samples"] == 3
+    check_against_core(b, out)
+
+
+def test_zenith_flag():
+    # f when the ship is level: h + (S cos(P - K), -S sin(P - K), -H); aim straight up from it
+    b = {"mast": {"offset_m": 0, "bearing_deg": 0, "height_m": 30}, "ship": {"position_m": [0, 0, 0]},
+         "target_m": [[0, 0, -1000], [1000, 0, -1000]]}
+    out = post(b).json()
+    assert out["flags"]["zenith"] == [True, False]
+    check_against_core(b, out)
+
+
+def test_large_batch_goes_through_threadpool_path():
+    n = 5000
+    rng = np.random.default_rng(0)
+    b = body(**{"ship.roll_deg": rng.uniform(-20, 20, n).tolist()})
+    out = post(b).json()
+    assert out["samples"] == n
+    check_against_core(b, out)
+
+
+# ------------------------------------------------------------------ errors
+def assert_422(r, loc, fragment=None):
+    assert r.status_code == 422, r.text
+    detail = r.json()["detail"]
+    assert isinstance(detail, list) and detail
+    locs = [tuple(d["loc"]) for d in detail]
+    assert tuple(loc) in locs, locs
+    for d in detail:
+        assert set(d) >= {"loc", "msg", "type"}
+    if fragment:
+        assert any(fragment in d["msg"] for d in detail), detail
+
+
+@pytest.mark.parametrize("field,value,loc", [
+    ("mast.offset_m", -1, ("body", "mast", "offset_m")),
+    ("mast.height_m", -0.5, ("body", "mast", "height_m")),
+    ("mast.bearing_deg", "60", ("body", "mast", "bearing_deg")),
+    ("mast.offset_m", True, ("body", "mast", "offset_m")),
+    ("mast.height_m", 1e300, ("body", "mast", "height_m")),
+    ("ship.position_m", [1, 2], ("body", "ship", "position_m")),
+    ("ship.position_m", [[1, 2, 3], [1, 2]], ("body", "ship", "position_m")),
+    ("ship.position_m", [], ("body", "ship", "position_m")),
+    ("ship.position_m", [1, "a", 3], ("body", "ship", "position_m")),
+    ("ship.position_m", [1, True, 3], ("body", "ship", "position_m")),
+    ("ship.roll_deg", [1, [2]], ("body", "ship", "roll_deg")),
+    ("ship.roll_deg", None, ("body", "ship", "roll_deg")),
+    ("ship.roll_deg", [1, True], ("body", "ship", "roll_deg")),
+    ("ship.heading_deg", 1e7, ("body", "ship", "heading_deg")),
+    ("target_m", [[1, 2, 3, 4]], ("body", "target_m")),
+    ("target_m", [1e9, 0, 0], ("body", "target_m")),
+    ("model", "fast", ("body", "model")),
+    ("lever_arm", "yes", ("body", "lever_arm")),
+])
+def test_schema_errors_name_the_field(field, value, loc):
+    assert_422(post(body(**{field: value})), loc)
+
+
+def test_missing_fields_are_named():
+    r = post({"ship": {"position_m": [0, 0, 0]}})
+    assert_422(r, ("body", "mast"), "required")
+    assert_422(r, ("body", "target_m"))
+    b = body()
+    del b["mast"]["height_m"]
+    assert_422(post(b), ("body", "mast", "height_m"), "required")
+
+
+def test_unknown_field_is_refused():
+    assert_422(post(body(extra=1)), ("body", "extra"))
+    b = body()
+    b["ship"]["rol_deg"] = 3
+    assert_422(post(b), ("body", "ship", "rol_deg"))
+
+
+@pytest.mark.parametrize("literal", ["NaN", "Infinity", "-Infinity"])
+def test_non_finite_numbers_are_refused(literal):
+    text = json.dumps(PAPER_SOLVE).replace('"roll_deg": 10', f'"roll_deg": {literal}')
+    assert literal in text
+    r = C.post("/solve", content=text, headers={"content-type": "application/json"})
+    assert_422(r, ("body", "ship", "roll_deg"), "finite")
+    text = json.dumps(body(target_m=[[1, 2, 3], [4, 5, 6]])).replace("6]]", f"{literal}]]")
+    r = C.post("/solve", content=text, headers={"content-type": "application/json"})
+    assert_422(r, ("body", "target_m"), "finite")
+
+
+def test_target_at_platform_centre_is_a_domain_422():
+    centre = post(PAPER_SOLVE).json()["true_platform_centre_m"]
+    r = post(body(target_m=centre))
+    assert_422(r, ("body", "target_m"), "platform centre")
+    r = post(body(target_m=[[1000, 500, -150], centre]))
+    assert_422(r, ("body", "target_m"), "platform centre")
+
+
+def test_batch_lengths_that_do_not_broadcast():
+    r = post(body(**{"ship.roll_deg": [1, 2, 3], "ship.pitch_deg": [1, 2]}))
+    assert_422(r, ("body",), "broadcast")
+    msg = r.json()["detail"][0]["msg"]
+    assert "ship.roll_deg has 3" in msg and "ship.pitch_deg has 2" in msg
+
+
+def test_too_many_samples():
+    small = client(max_solve_samples=4)
+    assert post(body(**{"ship.roll_deg": [1, 2, 3, 4]}), c=small).status_code == 200
+    assert_422(post(body(**{"ship.roll_deg": [1, 2, 3, 4, 5]}), c=small), ("body",), "too many samples")
+
+
+def test_malformed_json_is_422_and_deep_nesting_is_not_500():
+    r = C.post("/solve", content=b'{"mast": ', headers={"content-type": "application/json"})
+    assert r.status_code == 422 and r.json()["detail"][0]["type"] == "json_invalid"
+    deep = b"[" * 200_000 + b"]" * 200_000
+    r = C.post("/solve", content=deep, headers={"content-type": "application/json"})
+    assert r.status_code in (400, 422), r.text
+    assert C.get("/health").status_code == 200
+
+
+def test_wrong_content_and_method():
+    assert C.post("/solve", content=b"hello", headers={"content-type": "text/plain"}).status_code == 422
+    assert C.get("/solve").status_code == 405
