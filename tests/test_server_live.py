@@ -1,0 +1,71 @@
+"""Tests against a real uvicorn process on 127.0.0.1 (a free port), over real HTTP."""
+
+from __future__ import annotations
+
+import json
+import sys
+
+import httpx
+import numpy as np
+import pytest
+
+from server_support import PAPER_SOLVE, assert_deg, core_solve, live_server
+
+TOKEN = "live-test-token"
+AUTH = {"authorization": f"Bearer {TOKEN}"}
+
+
+@pytest.fixture(scope="module")
+def url():
+    env = {"TACAN_API_TOKEN": TOKEN, "TACAN_MAX_BODY_BYTES": "200000"}
+    with live_server(env) as base:
+        yield base
+
+
+def test_health_is_open(url):
+    r = httpx.get(url + "/health")
+    assert r.status_code == 200 and r.json()["auth_required"] is True
+
+
+def test_solve_over_http_matches_core(url):
+    assert httpx.post(url + "/solve", json=PAPER_SOLVE).status_code == 401
+    r = httpx.post(url + "/solve", json=PAPER_SOLVE, headers=AUTH)
+    assert r.status_code == 200
+    sol = core_solve(PAPER_SOLVE)
+    assert_deg(r.json()["gimbal"]["beta_deg"], sol.beta)
+    assert_deg(r.json()["command"]["azimuth_deg"], sol.azimuth)
+
+
+def test_csv_is_streamed_in_chunks(url):
+    body = {"scenario": "paper-case-1", "duration_s": 300, "rate_hz": 100}  # 30 000 rows
+    with httpx.stream("POST", url + "/simulate", json=body, headers={**AUTH, "accept": "text/csv"},
+                      timeout=60) as r:
+        assert r.status_code == 200
+        assert r.headers.get("transfer-encoding") == "chunked"
+        assert "content-length" not in r.headers
+        pieces = list(r.iter_raw())
+    text = b"".join(pieces).decode()
+    lines = text.splitlines()
+    assert len(lines) == 30_001
+    assert np.allclose([float(x.split(",", 1)[0]) for x in lines[1:]], np.arange(30_000) / 100)
+
+
+def test_errors_over_http(url):
+    r = httpx.post(url + "/solve", json={**PAPER_SOLVE, "model": "x"}, headers=AUTH)
+    assert r.status_code == 422 and r.json()["detail"][0]["loc"] == ["body", "model"]
+    big = {**PAPER_SOLVE, "target_m": [[1000.0, 500.0, -150.0]] * 20_000}
+    r = httpx.post(url + "/solve", content=json.dumps(big), headers={**AUTH, "content-type": "application/json"})
+    assert r.status_code == 413
+    r = httpx.post(url + "/simulate", json={"scenario": "none"}, headers=AUTH)
+    assert r.status_code == 404
+    r = httpx.post(url + "/solve", content=b"[" * 100_000, headers={**AUTH, "content-type": "application/json"})
+    assert r.status_code in (400, 422)
+    assert httpx.get(url + "/health").status_code == 200  # still up
+
+
+def test_serve_entry_point_runs_the_api():
+    argv = [sys.executable, "-c", "from server.main import serve; serve('127.0.0.1', {port}, None)"]
+    with live_server(argv=argv) as base:
+        r = httpx.post(base + "/solve", json=PAPER_SOLVE)
+        assert r.status_code == 200
+        assert httpx.get(base + "/scenarios").status_code == 200
