@@ -113,7 +113,7 @@ def gimbal_angles(azimuth, elevation, roll, pitch, yaw):
     ct, st = np.cos(pitch), np.sin(pitch)
     cd, sd = np.cos(d), np.sin(d)
     cb, sb = np.cos(elevation), np.sin(elevation)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         x = -np.tan(pitch) * sf + cf * (cd / sd) / ct                           # eq. (13)
         alpha = np.arctan(1.0 / x)
         gamma = np.arcsin(np.clip(-st * cf * sd - sf * cd, -1.0, 1.0))          # eq. (14)

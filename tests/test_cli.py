@@ -1,0 +1,58 @@
+"""The ``tacan`` command line: solve, reproduce, errata."""
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from tacan_core import Mast, ShipState, solve
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def tacan(*args, check=True):
+    return subprocess.run([sys.executable, "-m", "tacan_cli", *args], cwd=ROOT,
+                          capture_output=True, text=True, check=check, timeout=120)
+
+
+def test_solve_json_agrees_with_core():
+    out = tacan("solve", "--json", "--roll-deg", "12", "--heading-deg", "40").stdout
+    got = json.loads(out)
+    sol = solve(Mast(50.0, math.radians(60), 30.0),
+                ShipState((200.0, 100.0, -2.0), math.radians(40), math.radians(12),
+                          math.radians(3), math.radians(2)), (1000.0, 500.0, -150.0))
+    assert got["gimbal"]["alpha_deg"] == pytest.approx(math.degrees(sol.alpha), abs=1e-12)
+    assert got["command"]["elevation_deg"] == pytest.approx(math.degrees(sol.elevation), abs=1e-12)
+    assert got["pointing_error_deg"] < 1e-9 and got["flags"] == {"zenith": False,
+                                                                 "gimbal_lock": False}
+
+
+def test_solve_table_and_errors():
+    out = tacan("solve", "--model", "paper", "--no-lever-arm").stdout
+    assert "gimbal γ (cross-level)" in out and "paper, lever arm off" in out
+    bad = tacan("solve", "--height-m", "-1", check=False)
+    assert bad.returncode == 2 and "mast.height: must be >= 0" in bad.stderr
+
+
+def test_reproduce_prints_the_table(tmp_path):
+    args = ["reproduce"]
+    try:
+        import matplotlib  # noqa: F401
+        args += ["--plots", str(tmp_path)]
+    except ImportError:
+        pass
+    out = tacan(*args).stdout
+    assert "| section 4: ΔΨk |" in out and "printed lever-arm compensation" in out
+    if len(args) > 1:
+        pngs = sorted(p.name for p in tmp_path.glob("*.png"))
+        assert "paper-case-1-fig6.png" in pngs and len(pngs) == 8
+        assert all(p.stat().st_size > 10_000 for p in tmp_path.glob("*.png"))
+
+
+def test_errata_command():
+    out = tacan("errata", "E5").stdout
+    assert out.startswith("E5") and "port" in out
+    assert tacan("errata", "E0", check=False).returncode == 2

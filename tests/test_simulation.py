@@ -1,0 +1,126 @@
+"""Ship motion, track, simulate(): against closed forms."""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from tacan_core import (KNOT_MPS, SCENARIOS, Harmonic, HarmonicMotion, Mast, ShipTrack, Target,
+                        reference_state, sample_times, ship_state, simulate, solve)
+
+
+def test_sample_times_end_exclusive():
+    t = sample_times(2.0, 10.0)
+    assert len(t) == 20 and t[0] == 0.0 and t[-1] == pytest.approx(1.9)
+
+
+def test_paper_motion_preset():
+    m = HarmonicMotion.paper()
+    t = np.array([0.0, 1.0, 2.5])
+    roll, pitch, yaw = m.attitude(t)
+    np.testing.assert_allclose(roll, np.sin(2 * np.pi * t / 6.5))
+    np.testing.assert_allclose(pitch, 0.5 * np.sin(2 * np.pi * t / 3.5))
+    np.testing.assert_allclose(yaw, 0.5 * np.sin(2 * np.pi * t / 10.0))
+    assert all(np.all(v == 0) for v in m.translation(t))
+
+
+def test_straight_and_turning_track():
+    straight = ShipTrack((10.0, 20.0, -1.0), heading=0.3, speed=5.0)
+    pos, k = straight.at(np.array([0.0, 10.0]))
+    np.testing.assert_allclose(pos[1], [10 + 50 * math.cos(0.3), 20 + 50 * math.sin(0.3), -1.0])
+    assert np.all(k == 0.3)
+    turning = ShipTrack((0.0, 0.0, 0.0), heading=0.0, speed=10.0, turn_rate=0.1)
+    t = np.linspace(0, 100, 51)
+    pos, k = turning.at(t)
+    # Turning to starboard from north: the circle's centre is (0, R) east of the start.
+    radius = 10.0 / 0.1
+    np.testing.assert_allclose(np.hypot(pos[:, 0], pos[:, 1] - radius), radius, atol=1e-9)
+    np.testing.assert_allclose(k, 0.1 * t)
+    # The heading is tangent to the path.
+    vel = np.gradient(pos[:, :2], t, axis=0)
+    ang = np.arctan2(vel[:, 1], vel[:, 0])
+    np.testing.assert_allclose(np.cos(ang[5:-5] - k[5:-5]), 1.0, atol=1e-3)
+    nearly = ShipTrack((0.0, 0.0, 0.0), 0.2, 10.0, 1e-12).at(np.array([7.0]))[0]
+    np.testing.assert_allclose(nearly, ShipTrack((0.0, 0.0, 0.0), 0.2, 10.0).at(np.array([7.0]))[0],
+                               atol=1e-9)
+
+
+def test_ship_state_adds_wave_translation_in_heading_axes():
+    track = ShipTrack((0.0, 0.0, 0.0), heading=math.pi / 2, speed=0.0)
+    motion = HarmonicMotion(heave=Harmonic(2.0, 8.0), surge=Harmonic(1.0, 4.0, math.pi / 2))
+    s = ship_state(track, motion, 0.0)
+    # surge = 1 m along the bow, which points east.
+    np.testing.assert_allclose(s.position, [0.0, 1.0, 0.0], atol=1e-12)
+    s = ship_state(track, motion, 2.0)
+    np.testing.assert_allclose(s.position, [0.0, -1.0, 2.0], atol=1e-12)
+
+
+def test_target_motion():
+    tgt = Target((1000.0, 0.0, -100.0), (-50.0, 10.0, 1.0))
+    np.testing.assert_allclose(tgt.at(np.array([2.0]))[0], [900.0, 20.0, -98.0])
+
+
+def test_gimbal_rates_against_closed_form():
+    """Yaw only, mast on the yaw axis, target far ahead: α = Ψk − ψ with Ψk fixed, so
+    α' = −ψ', α'' = −ψ''. Roll only, target dead ahead: γ = −φ."""
+    amp, period = 0.3, 7.0
+    w = 2 * math.pi / period
+    mast = Mast(0.0, 0.0, 20.0)
+    target = Target((1e5, 0.0, -20.0))
+    res = simulate(mast, ShipTrack(), HarmonicMotion(yaw=Harmonic(amp, period, 0.4)), target,
+                   30.0, 20.0)
+    t = res.t
+    np.testing.assert_allclose(res.gimbal_rate[:, 0], -amp * w * np.cos(w * t + 0.4),
+                               rtol=0, atol=2e-6 * amp * w)
+    np.testing.assert_allclose(res.gimbal_acceleration[:, 0], amp * w * w * np.sin(w * t + 0.4),
+                               rtol=0, atol=2e-6 * amp * w * w)
+    assert res.summary.peak_rate["alpha"] == pytest.approx(amp * w, rel=1e-4)
+    res = simulate(mast, ShipTrack(), HarmonicMotion(roll=Harmonic(amp, period)), target,
+                   30.0, 20.0)
+    np.testing.assert_allclose(res.solution.gamma, -amp * np.sin(w * res.t), atol=1e-9)
+    np.testing.assert_allclose(res.gimbal_rate[:, 1], -amp * w * np.cos(w * res.t), atol=2e-6)
+    assert res.summary.peak_acceleration["gamma"] == pytest.approx(amp * w * w, rel=1e-3)
+
+
+def test_rates_survive_angle_wrap():
+    """An azimuth that passes ±180° must not make a 2π jump in the rates."""
+    res = simulate(Mast(0.0, 0.0, 0.0), ShipTrack(), HarmonicMotion(yaw=Harmonic(0.5, 10.0)),
+                   Target((-1e5, 0.0, -100.0)), 20.0, 10.0)
+    assert np.ptp(res.solution.alpha) > math.pi        # it does wrap
+    assert res.summary.peak_rate["alpha"] == pytest.approx(0.5 * 2 * math.pi / 10.0, rel=1e-3)
+
+
+def test_summary_matches_series():
+    res = SCENARIOS["frigate-ss5"].run()
+    err = res.solution.pointing_error
+    assert res.summary.max_pointing_error == err.max() < 1e-9
+    assert res.summary.rms_pointing_error == pytest.approx(math.sqrt(np.mean(err ** 2)))
+    assert res.summary.peak_rate["gamma"] == np.abs(res.gimbal_rate[:, 1]).max()
+    assert res.t.shape == (6000,) and res.position.shape == (6000, 3)
+
+
+def test_translation_off_commands_for_the_start():
+    sc = dataclasses.replace(SCENARIOS["frigate-ss5-helo"], translation=False)
+    res = sc.run()
+    ship = ship_state(sc.track, sc.motion, res.t)
+    stale = solve(sc.mast, ship, sc.target.at(res.t), reference=reference_state(sc.track))
+    np.testing.assert_array_equal(stale.alpha, res.solution.alpha)
+    assert res.summary.max_pointing_error > 0.01
+    assert dataclasses.replace(sc, translation=True).run().summary.max_pointing_error < 1e-9
+
+
+def test_frigate_figures_are_plausible():
+    """KINEMATICS.md's scale: roll ±30° at 10 s asks about 19°/s and 12°/s²; this frigate
+    rolls ±15° at 9 s: about 10.5°/s and 7.3°/s² of cross-level motion."""
+    res = SCENARIOS["frigate-ss5"].run()
+    w = 2 * math.pi / 9
+    gamma_rate = math.degrees(res.summary.peak_rate["gamma"])
+    assert gamma_rate == pytest.approx(math.degrees(math.radians(15) * w), rel=0.1)
+    assert SCENARIOS["frigate-ss5"].track.speed == pytest.approx(15 * KNOT_MPS)
+
+
+def test_scenarios_all_run_exact_to_1e_9():
+    for name, sc in SCENARIOS.items():
+        res = sc.run()
+        assert res.summary.max_pointing_error < 1e-9, name
