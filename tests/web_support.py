@@ -101,3 +101,17 @@ def colour_pixels(img: np.ndarray, rgb, tol: int = 40) -> int:
     """How many pixels lie within ``tol`` (per channel) of ``rgb``."""
     diff = np.abs(img.astype(int) - np.asarray(rgb, int)[None, None, :])
     return int(np.count_nonzero(np.all(diff <= tol, axis=-1)))
+
+
+def magenta_mask(img: np.ndarray) -> np.ndarray:
+    """The boresight ray's magenta (rendered about (200, 60, 210): tone mapping desaturates it)."""
+    i = img.astype(int)
+    r, g, b = i[..., 0], i[..., 1], i[..., 2]
+    return (r > 140) & (b > 140) & (g < 0.55 * np.minimum(r, b))
+
+
+def lime_mask(img: np.ndarray) -> np.ndarray:
+    """The line of sight's lime (rendered about (185, 227, 93))."""
+    i = img.astype(int)
+    r, g, b = i[..., 0], i[..., 1], i[..., 2]
+    return (g > 170) & (r < 0.9 * g) & (b < 0.6 * g)

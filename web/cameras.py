@@ -66,6 +66,10 @@ class CameraRig:
             if preset is not None:
                 self._pending[client_id] = preset
 
+    def has_pending(self) -> bool:
+        with self._lock:
+            return bool(self._pending)
+
     def mode(self, client_id: int) -> str | None:
         with self._lock:
             return self._mode.get(client_id)

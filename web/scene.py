@@ -98,9 +98,9 @@ class Scene:
         self.set_geometry(mast, rest_height)
         self.boresight = sc.add_line_segments(
             NODE_NAMES["antenna"] + "/boresight", np.zeros((1, 2, 3)), BORESIGHT_COLOR,
-            thickness=4.0, thickness_units="screen")
+            thickness=5.0, thickness_units="screen")
         self.line_of_sight = sc.add_line_segments(
-            "/line_of_sight", np.zeros((1, 2, 3)), LINE_OF_SIGHT_COLOR, thickness=3.0, thickness_units="screen")
+            "/line_of_sight", np.zeros((1, 2, 3)), LINE_OF_SIGHT_COLOR, thickness=4.0, thickness_units="screen")
         self.target = sc.add_frame("/target", show_axes=False)
         v, f = geo.aircraft(28.0)
         self.aircraft = sc.add_mesh_simple("/target/aircraft", v, f, color=TARGET_COLOR, side="double",
@@ -136,7 +136,7 @@ class Scene:
         pts = np.array([[[0, 0, -2], [length, 0, -2]], [[0, 0, -2], [0, length, -2]], [[0, 0, -2], [0, 0, length]]],
                        dtype=float)
         sc.add_line_segments("/geo/axes", pts, np.array([[(230, 60, 60)] * 2, [(60, 200, 60)] * 2, [(60, 60, 230)] * 2]),
-                             thickness=4.0, thickness_units="screen")
+                             thickness=5.0, thickness_units="screen")
         for name, pos in (("N", (length + 4, 0, -2)), ("E", (0, length + 4, -2)), ("D", (0, 0, length + 4))):
             sc.add_label(f"/geo/{name}", name, position=pos, anchor="center-center", font_screen_scale=1.3)
 

@@ -161,6 +161,9 @@ class Viewer:
                         self._last_version = snap.version
                     except Exception:  # pragma: no cover
                         pass
+            elif self.cameras.has_pending() and self.frame is not None:
+                with self._render_lock, self.server.atomic():
+                    self.cameras.update(self.frame.poses)  # a preset pressed while paused
             next_t += period
             delay = next_t - time.perf_counter()
             if delay < -period:  # fell behind: do not try to catch up in a burst
