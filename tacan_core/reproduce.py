@@ -147,6 +147,9 @@ def format_markdown(reports: list[CaseReport]) -> str:
     return "\n".join(rows) + "\n"
 
 
+_DELTA_LABELS = (("alpha", "Δα"), ("beta", "Δβ"), ("gamma", "Δγ"))
+
+
 def write_plots(reports: list[CaseReport], directory) -> list[str]:
     """PNG figures in the manner of the paper's figures 5-7 (needs matplotlib)."""
     import os
@@ -166,10 +169,10 @@ def write_plots(reports: list[CaseReport], directory) -> list[str]:
                                          ("ψ yaw", s["yaw"])], False),
                      ("section-4 check [deg]", [("ΔΨk", s["dPsi_k"]), ("Δβk", s["dbeta_k"])], True)],
             "fig6": [(f"lever arm, {m} model [deg]",
-                      [(k, s[f"lever_{m}_d{k}"]) for k in ("alpha", "beta", "gamma")], True)
+                      [(sym, s[f"lever_{m}_d{k}"]) for k, sym in _DELTA_LABELS], True)
                      for m in ("paper", "exact")],
             "fig7": [(f"translation, {m} model [deg]",
-                      [(k, s[f"trans_{m}_d{k}"]) for k in ("alpha", "beta", "gamma")], True)
+                      [(sym, s[f"trans_{m}_d{k}"]) for k, sym in _DELTA_LABELS], True)
                      for m in ("paper", "exact")],
             "pointing": [("pointing error [deg]",
                           [(k, s[f"err_{i}"]) for i, k in enumerate(r.pointing)], True)],
