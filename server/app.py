@@ -8,18 +8,16 @@ reads its settings from the environment (see ``server.settings``).
 from __future__ import annotations
 
 import dataclasses
-import hmac
 import json
 import math
 from typing import Any, Callable, Iterator
 
 import numpy as np
 
-from fastapi import Depends, FastAPI, Request
+from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.middleware.cors import CORSMiddleware
 from fastapi.responses import JSONResponse, Response, StreamingResponse
-from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
 from pydantic import ValidationError
 from starlette.concurrency import run_in_threadpool
 
@@ -28,6 +26,7 @@ import tacan_core as core
 from . import convert, errors, schemas
 from .csv_stream import iter_csv
 from .errors import DomainError
+from .middleware import PUBLIC_PATHS, GateMiddleware
 from .settings import Settings
 
 API_DESCRIPTION = """\
@@ -62,66 +61,6 @@ def _json(content: Any) -> Response:
         return FastJSONResponse(content)
     except ValueError:
         raise DomainError(("body",), "the computation gave a non-finite result for this input") from None
-
-
-class BodyLimitMiddleware:
-    """Answer 413 to any request whose body is larger than ``max_bytes``.
-
-    The body is buffered (it is parsed whole anyway) and replayed to the app,
-    so a client that sends no ``Content-Length`` is bounded too.
-    """
-
-    def __init__(self, app: Callable, max_bytes: int):
-        self.app = app
-        self.max_bytes = max_bytes
-
-    async def _reject(self, send: Callable) -> None:
-        body = json.dumps({"detail": f"request body larger than {self.max_bytes} bytes "
-                                     "(TACAN_MAX_BODY_BYTES)"}).encode()
-        await send({"type": "http.response.start", "status": 413,
-                    "headers": [(b"content-type", b"application/json"),
-                                (b"content-length", str(len(body)).encode()),
-                                (b"connection", b"close")]})
-        await send({"type": "http.response.body", "body": body})
-
-    async def __call__(self, scope: dict, receive: Callable, send: Callable) -> None:
-        if scope["type"] != "http":
-            await self.app(scope, receive, send)
-            return
-        for name, value in scope.get("headers", ()):
-            if name == b"content-length":
-                try:
-                    declared = int(value)
-                except ValueError:
-                    declared = 0
-                if declared > self.max_bytes:
-                    await self._reject(send)
-                    return
-        chunks: list[bytes] = []
-        size = 0
-        more = True
-        while more:
-            message = await receive()
-            if message["type"] != "http.request":  # disconnect
-                return
-            chunk = message.get("body", b"")
-            size += len(chunk)
-            if size > self.max_bytes:
-                await self._reject(send)
-                return
-            chunks.append(chunk)
-            more = message.get("more_body", False)
-        body = b"".join(chunks)
-        sent = False
-
-        async def replay() -> dict:
-            nonlocal sent
-            if not sent:
-                sent = True
-                return {"type": "http.request", "body": body, "more_body": False}
-            return await receive()
-
-        await self.app(scope, replay, send)
 
 
 def _wants_csv(accept: str | None) -> bool:
@@ -175,19 +114,6 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.settings = settings
     errors.install(app)
 
-    bearer = HTTPBearer(auto_error=False, description="only when the server sets TACAN_API_TOKEN")
-
-    async def require_token(credentials: HTTPAuthorizationCredentials | None = Depends(bearer)) -> None:
-        token = settings.api_token
-        if token is None:
-            return
-        given = credentials.credentials if credentials is not None else ""
-        if credentials is None or credentials.scheme.lower() != "bearer" or not hmac.compare_digest(
-                given.encode(), token.encode()):
-            raise errors.Unauthorized()
-
-    secured = [Depends(require_token)]
-
     # ------------------------------------------------------------------ /health
     @app.get("/health", response_model=schemas.HealthOut, tags=["service"],
              summary="Liveness, version and limits (never needs a token)")
@@ -207,7 +133,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             raise errors.domain_error_from(exc, convert.SOLVE_FIELDS) from None
         return convert.solution_to_wire(sol, n)
 
-    @app.post("/solve", response_model=schemas.SolveResponse, tags=["kinematics"], dependencies=secured,
+    @app.post("/solve", response_model=schemas.SolveResponse, tags=["kinematics"],
               responses={**_COMMON_RESPONSES},
               summary="Command and gimbal angles and pointing error for ship states and targets")
     async def solve(req: schemas.SolveRequest) -> Response:
@@ -219,19 +145,19 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         return _json(_solve(req, n))
 
     # ------------------------------------------------------------------ /scenarios
-    @app.get("/scenarios", response_model=schemas.ScenarioList, tags=["scenarios"], dependencies=secured,
+    @app.get("/scenarios", response_model=schemas.ScenarioList, tags=["scenarios"],
              responses={401: _COMMON_RESPONSES[401]}, summary="Every preset with every parameter")
     async def scenarios() -> Response:
         return _json({"scenarios": [convert.scenario_to_wire(s) for s in core.SCENARIOS.values()]})
 
-    @app.get("/scenarios/{name}", response_model=schemas.ScenarioOut, tags=["scenarios"], dependencies=secured,
+    @app.get("/scenarios/{name}", response_model=schemas.ScenarioOut, tags=["scenarios"],
              responses={401: _COMMON_RESPONSES[401], 404: {**_ERROR, "description": "unknown scenario"}},
              summary="One preset")
     async def scenario(name: str) -> Response:
         return _json(convert.scenario_to_wire(_get_scenario(name)))
 
     # ------------------------------------------------------------------ /simulate
-    @app.post("/simulate", response_model=schemas.SimulateResponse, tags=["kinematics"], dependencies=secured,
+    @app.post("/simulate", response_model=schemas.SimulateResponse, tags=["kinematics"],
               responses={**_COMMON_RESPONSES, 404: {**_ERROR, "description": "unknown scenario"},
                          200: {"description": "the time series as JSON columns, or as CSV with "
                                               "`Accept: text/csv`",
@@ -290,13 +216,35 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             "summary": summary,
         })
 
+    # the gate first, so that CORS (when configured) wraps it and its 401/413 carry CORS headers
+    app.add_middleware(GateMiddleware, max_body_bytes=settings.max_body_bytes, token=settings.api_token)
+    _document_security(app)
     if settings.cors_origins:
         app.add_middleware(CORSMiddleware, allow_origins=list(settings.cors_origins), allow_methods=["GET", "POST"],
                            allow_headers=["Authorization", "Content-Type", "Accept"],
                            expose_headers=["X-Tacan-Samples", "X-Tacan-Max-Pointing-Error-Deg",
                                            "X-Tacan-Rms-Pointing-Error-Deg"])
-    app.add_middleware(BodyLimitMiddleware, max_bytes=settings.max_body_bytes)
     return app
+
+
+def _document_security(app: FastAPI) -> None:
+    """Declare the optional bearer token in the OpenAPI document (checked by GateMiddleware)."""
+    base = app.openapi
+
+    def openapi() -> dict[str, Any]:
+        if app.openapi_schema is None:
+            spec = base()
+            spec.setdefault("components", {})["securitySchemes"] = {"bearer": {
+                "type": "http", "scheme": "bearer",
+                "description": "required only when the server sets TACAN_API_TOKEN"}}
+            for path, ops in spec["paths"].items():
+                if path not in PUBLIC_PATHS:
+                    for op in ops.values():
+                        op["security"] = [{"bearer": []}, {}]
+            app.openapi_schema = spec
+        return app.openapi_schema
+
+    app.openapi = openapi  # type: ignore[method-assign]
 
 
 def _get_scenario(name: str) -> Any:

@@ -53,10 +53,6 @@ class NotFound(Exception):
     """A named resource (a scenario) does not exist: 404 with the message as detail."""
 
 
-class Unauthorized(Exception):
-    """No bearer token, or a wrong one: 401."""
-
-
 def domain_error_from(exc: ValueError, fields: Mapping[str, Loc]) -> DomainError:
     """Map a tacan_core ``ValueError`` (``"field.name: reason"``) to a wire location.
 
@@ -117,15 +113,9 @@ async def _not_found_handler(request: Request, exc: NotFound) -> JSONResponse:
     return JSONResponse(status_code=404, content={"detail": str(exc)})
 
 
-async def _unauthorized_handler(request: Request, exc: Unauthorized) -> JSONResponse:
-    return JSONResponse(status_code=401, content={"detail": "missing or wrong bearer token"},
-                        headers={"WWW-Authenticate": "Bearer"})
-
-
 def install(app: FastAPI) -> None:
     """Register the handlers on ``app``."""
     app.add_exception_handler(NotFound, _not_found_handler)
-    app.add_exception_handler(Unauthorized, _unauthorized_handler)
     app.add_exception_handler(RequestValidationError, _validation_handler)
     app.add_exception_handler(DomainError, _domain_handler)
     app.add_exception_handler(Exception, _unexpected_handler)

@@ -112,6 +112,13 @@ def _as_vector_or_batch(bound: float, unit: str):
     def validate(v: Any) -> tuple[float, float, float] | np.ndarray:
         if not isinstance(v, list) or not v:
             raise _fail("vector_type", "expected [x, y, z] or a non-empty list of [x, y, z]")
+        if len(v) == 3 and all(type(x) in (int, float) for x in v):  # one vector: no numpy
+            xyz = (float(v[0]), float(v[1]), float(v[2]))
+            if not all(math.isfinite(x) for x in xyz):
+                raise _fail("finite_number", "must be finite numbers")
+            if not all(abs(x) <= bound for x in xyz):
+                raise _fail("less_than_equal", f"must be within ±{bound:g} {unit}")
+            return xyz
         try:
             arr = np.asarray(v)
         except (ValueError, TypeError):
