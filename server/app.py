@@ -23,6 +23,11 @@ from starlette.concurrency import run_in_threadpool
 
 import tacan_core as core
 
+try:  # optional: serialises numpy columns about 5x faster than json.dumps
+    import orjson
+except ImportError:  # pragma: no cover - depends on the environment
+    orjson = None
+
 from . import convert, errors, schemas
 from .csv_stream import iter_csv
 from .errors import DomainError
@@ -208,13 +213,12 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             return StreamingResponse(iter_csv([c[0] for c in columns], [c[1] for c in columns],
                                               [c[2] for c in columns]),
                                      media_type="text/csv; charset=utf-8", headers=headers)
-        return _json({
-            "scenario": req.scenario,
-            "parameters": params.model_dump(),
-            "samples": n,
-            "columns": {name: col.tolist() for name, col, _ in columns},
-            "summary": summary,
-        })
+        payload = {"scenario": req.scenario, "parameters": params.model_dump(), "samples": n, "summary": summary}
+        if orjson is not None:  # every number was checked finite above
+            payload["columns"] = {name: np.ascontiguousarray(col) for name, col, _ in columns}
+            return Response(orjson.dumps(payload, option=orjson.OPT_SERIALIZE_NUMPY), media_type="application/json")
+        payload["columns"] = {name: col.tolist() for name, col, _ in columns}
+        return _json(payload)
 
     # the gate first, so that CORS (when configured) wraps it and its 401/413 carry CORS headers
     app.add_middleware(GateMiddleware, max_body_bytes=settings.max_body_bytes, token=settings.api_token)
