@@ -10,6 +10,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import threading
 from typing import Any, Callable, Iterator
 
 import numpy as np
@@ -51,7 +52,10 @@ _COMMON_RESPONSES: dict[int | str, dict[str, Any]] = {
     401: {**_ERROR, "description": "missing or wrong bearer token (only when TACAN_API_TOKEN is set)"},
     413: {**_ERROR, "description": "request body larger than TACAN_MAX_BODY_BYTES"},
 }
-_SMALL_SOLVE = 2000  # batches up to this size are solved on the event loop
+_SMALL_SOLVE = 2000
+#: Simulations computed at once; further requests wait their turn (each 10^6-sample run
+#: holds a few hundred MB while it is computed).
+MAX_CONCURRENT_SIMULATIONS = 2  # batches up to this size are solved on the event loop
 
 
 class FastJSONResponse(JSONResponse):
@@ -118,6 +122,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app = FastAPI(title="tacan-platform API", version=version, description=API_DESCRIPTION)
     app.state.settings = settings
     errors.install(app)
+    simulations = threading.BoundedSemaphore(MAX_CONCURRENT_SIMULATIONS)
 
     # ------------------------------------------------------------------ /health
     @app.get("/health", response_model=schemas.HealthOut, tags=["service"],
@@ -195,7 +200,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                               f"too many samples: duration_s * rate_hz = {n} > {limit}"
                               f"{hint or ' (TACAN_MAX_SIMULATE_SAMPLES)'}")
         try:
-            res = core.simulate(**convert.simulation_inputs(params), max_samples=limit)
+            with simulations:  # bounds the memory of concurrent large runs
+                res = core.simulate(**convert.simulation_inputs(params), max_samples=limit)
         except ValueError as exc:
             raise errors.domain_error_from(exc, convert.SIMULATE_FIELDS) from None
         columns = convert.simulation_columns(res)

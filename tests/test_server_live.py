@@ -69,3 +69,18 @@ def test_serve_entry_point_runs_the_api():
         r = httpx.post(base + "/solve", json=PAPER_SOLVE)
         assert r.status_code == 200
         assert httpx.get(base + "/scenarios").status_code == 200
+
+
+def test_a_million_sample_csv_works_at_the_defaults():
+    with live_server() as base:  # default limits
+        body = {"scenario": "paper-case-1", "duration_s": 10_000, "rate_hz": 100}
+        n_lines = 0
+        last = b""
+        with httpx.stream("POST", base + "/simulate", json=body, headers={"accept": "text/csv"}, timeout=120) as r:
+            assert r.status_code == 200
+            assert r.headers["x-tacan-samples"] == "1000000"
+            for chunk in r.iter_bytes():
+                n_lines += chunk.count(b"\n")
+                last = (last + chunk)[-4096:]
+        assert n_lines == 1_000_001
+        assert float(last.rstrip(b"\n").rsplit(b"\n", 1)[1].split(b",", 1)[0]) == pytest.approx(9999.99)
