@@ -7,11 +7,10 @@ reads its settings from the environment (see ``server.settings``).
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import math
 import threading
-from typing import Any, Callable, Iterator
+from typing import Any, Iterator
 
 import numpy as np
 
@@ -52,10 +51,11 @@ _COMMON_RESPONSES: dict[int | str, dict[str, Any]] = {
     401: {**_ERROR, "description": "missing or wrong bearer token (only when TACAN_API_TOKEN is set)"},
     413: {**_ERROR, "description": "request body larger than TACAN_MAX_BODY_BYTES"},
 }
+#: /solve batches up to this size are solved on the event loop, larger ones in a thread.
 _SMALL_SOLVE = 2000
 #: Simulations computed at once; further requests wait their turn (each 10^6-sample run
 #: holds a few hundred MB while it is computed).
-MAX_CONCURRENT_SIMULATIONS = 2  # batches up to this size are solved on the event loop
+MAX_CONCURRENT_SIMULATIONS = 2
 
 
 class FastJSONResponse(JSONResponse):
