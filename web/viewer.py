@@ -166,7 +166,7 @@ class Viewer:
                     self.cameras.update(self.frame.poses)  # a preset pressed while paused
             next_t += period
             delay = next_t - time.perf_counter()
-            if delay < -period:  # fell behind: do not try to catch up in a burst
+            if delay < -0.25:  # far behind (machine busy): do not try to catch up in a burst
                 next_t = time.perf_counter()
                 delay = 0.0
             self._stop.wait(max(delay, 0.0))

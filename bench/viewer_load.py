@@ -1,0 +1,151 @@
+"""Viewer load: scene updates per second and server CPU while animating, one headless client.
+
+The viewer runs in a child process (so its CPU is measured alone, from
+/proc/<pid>/stat); one headless Debian chromium (Playwright) opens the page and
+stays connected while the scenario plays. Reported:
+
+- server frames/s: frames the animation loop evaluated and pushed (tacan_core
+  solve + ~12 node updates each), counted in the child;
+- client batches/s: message batches the page received per second. viser's page
+  reads its websocket in a Web Worker (out of Playwright's sight), so the bench
+  counts the worker's messages to the page, one per websocket message; viser
+  sends a frame's updates, made inside ``server.atomic()``, together;
+- server CPU: the child's user+system CPU time over the window, in % of one core.
+
+    python bench/viewer_load.py [--seconds 20] [--scenario paper-case-1] [--json out.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "tests"))
+
+
+COUNT_WORKER_MESSAGES = """
+window.__workerMessages = 0;
+const _Worker = window.Worker;
+window.Worker = class extends _Worker {
+  constructor(...args) {
+    super(...args);
+    this.addEventListener("message", () => { window.__workerMessages += 1; });
+  }
+};
+"""
+
+
+def child(scenario: str) -> None:
+    from web.viewer import start_viewer
+
+    v = start_viewer(host="127.0.0.1", port=0, scenario=scenario, verbose=False)
+    print(f"PORT {v.port}", flush=True)
+    while True:
+        time.sleep(0.5)
+        print(f"FRAMES {time.monotonic():.4f} {v.frames_rendered} {v.errors}", flush=True)
+
+
+def _cpu_seconds(pid: int) -> float:
+    with open(f"/proc/{pid}/stat") as fh:
+        fields = fh.read().rsplit(")", 1)[1].split()
+    ticks = os.sysconf("SC_CLK_TCK")
+    return (int(fields[11]) + int(fields[12])) / ticks   # utime, stime
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seconds", type=float, default=20.0)
+    ap.add_argument("--warmup", type=float, default=6.0)
+    ap.add_argument("--scenario", default="paper-case-1")
+    ap.add_argument("--browser-nice", type=int, default=0,
+                    help="run chromium at this nice level (19: the browser's software rendering no longer "
+                         "starves the viewer on a small machine, as a GPU-rendered browser would not)")
+    ap.add_argument("--json", help="write the figures here")
+    ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if args.child:
+        child(args.scenario)
+        return
+
+    import threading
+
+    from playwright.sync_api import sync_playwright
+    from web_support import chromium_missing_reason, launch
+
+    reason = chromium_missing_reason()
+    if reason:
+        sys.exit(f"viewer_load: {reason}")
+    env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    proc = subprocess.Popen([sys.executable, __file__, "--child", "--scenario", args.scenario], stdout=subprocess.PIPE,
+                            stderr=subprocess.DEVNULL, text=True, env=env, cwd=ROOT)
+    frames: list[tuple[float, int, int]] = []
+    port = None
+    for line in proc.stdout:
+        if line.startswith("PORT"):
+            port = int(line.split()[1])
+            break
+    if port is None:
+        sys.exit("viewer_load: the viewer did not start")
+
+    def reader():
+        for line in proc.stdout:
+            if line.startswith("FRAMES"):
+                _, t, n, e = line.split()
+                frames.append((float(t), int(n), int(e)))
+
+    threading.Thread(target=reader, daemon=True).start()
+    try:
+        with sync_playwright() as p:
+            if args.browser_nice:
+                import tempfile
+
+                import web_support
+
+                wrapper = Path(tempfile.mkdtemp()) / "chromium"
+                wrapper.write_text(f'#!/bin/sh\nexec nice -n {args.browser_nice} {web_support.CHROMIUM} "$@"\n')
+                wrapper.chmod(0o755)
+                browser = p.chromium.launch(executable_path=str(wrapper), args=web_support.CHROMIUM_ARGS)
+            else:
+                browser = launch(p)
+            page = browser.new_page(viewport={"width": 800, "height": 600})
+            page.add_init_script(COUNT_WORKER_MESSAGES)
+            page.goto(f"http://127.0.0.1:{port}")
+            page.get_by_text("Scenario & playback").first.wait_for(timeout=60_000)
+            time.sleep(args.warmup)   # past the first-load burst
+            t0, c0, f0 = time.monotonic(), _cpu_seconds(proc.pid), len(frames)
+            m0 = page.evaluate("window.__workerMessages")
+            time.sleep(args.seconds)
+            t1, c1 = time.monotonic(), _cpu_seconds(proc.pid)
+            m1 = page.evaluate("window.__workerMessages")
+            browser.close()
+    finally:
+        proc.terminate()
+        proc.wait(timeout=10)
+    window = [f for f in frames[f0:] if t0 <= f[0] <= t1] or frames[-2:]
+    server_fps = (window[-1][1] - window[0][1]) / (window[-1][0] - window[0][0])
+    result = {
+        "scenario": args.scenario,
+        "seconds": round(t1 - t0, 2),
+        "server_frames_per_s": round(server_fps, 2),
+        "client_batches_per_s": round((m1 - m0) / (t1 - t0), 2),
+        "server_cpu_percent_of_one_core": round(100.0 * (c1 - c0) / (t1 - t0), 1),
+        "frame_errors": window[-1][2],
+        "browser_nice": args.browser_nice,
+        "load_average_1min_after": round(os.getloadavg()[0], 2),
+        "cpus": os.cpu_count(),
+        "python": sys.version.split()[0],
+    }
+    print(json.dumps(result, indent=2))
+    if args.json:
+        Path(args.json).write_text(json.dumps(result, indent=2) + "\n")
+
+
+if __name__ == "__main__":
+    main()

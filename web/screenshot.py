@@ -1,0 +1,57 @@
+"""Save a screenshot of the viewer (for the README): ``python -m web.screenshot docs/img/viewer.png``.
+
+Needs Debian's chromium at /usr/bin/chromium and Playwright for Python.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+CHROMIUM_ARGS = ["--enable-unsafe-swiftshader", "--use-angle=swiftshader", "--disable-background-networking",
+                 "--disable-component-update", "--disable-sync", "--no-first-run", "--disable-quic"]
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("out", type=Path)
+    ap.add_argument("--scenario", default="paper-case-1")
+    ap.add_argument("--time", type=float, default=8.8, help="scenario time to freeze [s]")
+    ap.add_argument("--lever-arm-off", action="store_true", help="show the uncompensated gap")
+    ap.add_argument("--size", default="1280x720")
+    ap.add_argument("--chromium", default="/usr/bin/chromium")
+    args = ap.parse_args(argv)
+    width, height = (int(x) for x in args.size.split("x"))
+
+    from playwright.sync_api import sync_playwright
+
+    from .viewer import start_viewer
+
+    viewer = start_viewer(host="127.0.0.1", port=0, scenario=args.scenario, verbose=False)
+    try:
+        with sync_playwright() as p:
+            browser = p.chromium.launch(executable_path=args.chromium, args=CHROMIUM_ARGS, headless=True)
+            page = browser.new_page(viewport={"width": width, "height": height})
+            page.goto(viewer.url)
+            page.get_by_text("Scenario & playback").first.wait_for(timeout=60_000)
+            time.sleep(2.0)
+            viewer.pause()
+            viewer.set_time(args.time)
+            if args.lever_arm_off:
+                viewer.controls.lever_arm.value = False
+            time.sleep(1.0)
+            for button in page.locator(".mantine-Notification-closeButton").all():
+                button.dispatch_event("click")
+            time.sleep(0.5)
+            args.out.parent.mkdir(parents=True, exist_ok=True)
+            page.screenshot(path=str(args.out))
+            browser.close()
+    finally:
+        viewer.stop()
+    print(f"wrote {args.out}", file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()
