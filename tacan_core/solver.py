@@ -337,7 +337,8 @@ def solve(mast: Mast, ship: ShipState, target, lever_arm: bool = True, model: st
     Returns
     -------
     Solution
-        Arrays of the broadcast shape ``S`` (numpy scalars for scalar input).
+        Arrays of the broadcast shape ``S``; for a single sample given as Python numbers
+        and 3-tuples (the fast path), floats, bools and (3,) arrays.
 
     Raises
     ------

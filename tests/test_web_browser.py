@@ -29,6 +29,7 @@ if _REASON is not None:
 from playwright.sync_api import sync_playwright  # noqa: E402
 
 import tacan_core as core  # noqa: E402
+from tacan_core import frames  # noqa: E402
 from web import transforms as tf  # noqa: E402
 from web.model import evaluate  # noqa: E402
 from web.viewer import start_viewer  # noqa: E402
@@ -149,7 +150,7 @@ def test_wave_amplitude_slider_changes_motion_and_ship_attitude(viewer, page):
     assert not np.allclose(q_before, expected, atol=1e-3)
     # the ship now has no roll: the ship node's quaternion is yaw and pitch only
     ship = core.ship_state(cfg.track, cfg.motion, t)
-    T1 = tf.ry_passive(float(ship.pitch)) @ tf.rz_passive(float(ship.yaw))
+    T1 = frames.ry(float(ship.pitch)) @ frames.rz(float(ship.yaw))
     np.testing.assert_allclose(tf.wxyz_to_matrix(viewer.scene.node("ship").wxyz), T1.T, atol=1e-12)
 
 

@@ -7,10 +7,9 @@ import math
 import numpy as np
 import pytest
 
-pytest.importorskip("tacan_core")
-import tacan_core as core  # noqa: E402
+import tacan_core as core
 
-from web.viewer import start_viewer  # noqa: E402
+from web.viewer import start_viewer
 
 
 @pytest.fixture(scope="module")

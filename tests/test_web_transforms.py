@@ -8,10 +8,8 @@ import math
 import numpy as np
 import pytest
 
-tacan_core = pytest.importorskip("tacan_core")
-from tacan_core import SCENARIOS, Mast, ShipState, reference_state, ship_state, solve  # noqa: E402
-
-from web import transforms as tf  # noqa: E402
+from tacan_core import SCENARIOS, Mast, ShipState, frames, reference_state, ship_state, solve
+from web import transforms as tf
 
 TOL = 1e-9
 
@@ -75,9 +73,9 @@ def test_node_quaternions_are_the_transposed_passive_matrices():
     ship, target, sol = _solve_scenario(sc, 1.3)
     poses = tf.scene_poses(sc.mast, ship, sol, target)
     K, phi, th, psi = (float(x) for x in (ship.heading, ship.roll, ship.pitch, ship.yaw))
-    T1 = tf.rx_passive(phi) @ tf.ry_passive(th) @ tf.rz_passive(psi)
-    T = tf.ry_passive(float(sol.beta)) @ tf.rx_passive(float(sol.gamma)) @ tf.rz_passive(float(sol.alpha))
-    np.testing.assert_allclose(tf.wxyz_to_matrix(poses.heading.wxyz), tf.rz_passive(K).T, atol=TOL)
+    T1 = frames.rx(phi) @ frames.ry(th) @ frames.rz(psi)
+    T = frames.ry(float(sol.beta)) @ frames.rx(float(sol.gamma)) @ frames.rz(float(sol.alpha))
+    np.testing.assert_allclose(tf.wxyz_to_matrix(poses.heading.wxyz), frames.rz(K).T, atol=TOL)
     np.testing.assert_allclose(tf.wxyz_to_matrix(poses.ship.wxyz), T1.T, atol=TOL)
     gimbal = (tf.wxyz_to_matrix(poses.azimuth.wxyz) @ tf.wxyz_to_matrix(poses.cross_level.wxyz)
               @ tf.wxyz_to_matrix(poses.elevation.wxyz))
@@ -100,7 +98,7 @@ def test_mast_vector_matches_core_for_level_ship():
 
 def test_scene_handles_carry_the_poses():
     """The transforms the viewer actually sets on the viser nodes equal the solution."""
-    viewer_mod = pytest.importorskip("web.viewer")
+    import web.viewer as viewer_mod
     viewer = viewer_mod.start_viewer(host="127.0.0.1", port=0, scenario="paper-case-1", autoplay=False)
     try:
         viewer.set_time(2.7)

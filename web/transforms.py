@@ -45,23 +45,6 @@ import numpy as np
 IDENTITY_WXYZ = np.array([1.0, 0.0, 0.0, 0.0])
 
 
-# --- passive elementary rotations (as tacan_core defines them) --------------------
-
-def rx_passive(a: float) -> np.ndarray:
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[1.0, 0.0, 0.0], [0.0, c, s], [0.0, -s, c]])
-
-
-def ry_passive(a: float) -> np.ndarray:
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[c, 0.0, -s], [0.0, 1.0, 0.0], [s, 0.0, c]])
-
-
-def rz_passive(a: float) -> np.ndarray:
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
 # --- quaternions (scalar first, as viser wants) ------------------------------------
 
 def axis_angle_wxyz(axis: int, angle: float) -> np.ndarray:
@@ -129,13 +112,9 @@ def rotation_to_wxyz(passive: np.ndarray) -> np.ndarray:
 # --- the mast ----------------------------------------------------------------------
 
 def mast_vector(mast) -> np.ndarray:
-    """Platform centre f in ship-frame coordinates: r = (S cos P, -S sin P, -H).
-
-    This is the geometry of KINEMATICS.md (P from the bow toward port, z down);
-    it is a constant of the ship, not kinematics of the viewer.
-    """
-    s, p, h = float(mast.offset), float(mast.bearing), float(mast.height)
-    return np.array([s * math.cos(p), -s * math.sin(p), -h])
+    """Platform centre f in ship coordinates, r = (S cos P, -S sin P, -H): the core's
+    ``Mast.lever_arm`` as an array."""
+    return np.array(mast.lever_arm, dtype=float)
 
 
 # --- poses -------------------------------------------------------------------------
