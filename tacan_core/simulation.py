@@ -22,7 +22,7 @@ import numpy as np
 from .frames import wrap_angle
 from .geometry import Mast, check_scalar
 from .motion import HarmonicMotion, ShipTrack, Target, reference_state, ship_state
-from .solver import Solution, solve
+from .solver import Solution, gimbal_angles_only, solve
 
 __all__ = ["MAX_SIMULATION_SAMPLES", "RATE_STEP_S", "SimulationResult", "Summary", "simulate",
            "sample_times"]
@@ -101,10 +101,11 @@ def sample_times(duration: float, rate: float, max_samples: int = MAX_SIMULATION
     return np.arange(n) / rate
 
 
-def _angles(mast, track, motion, target, t, lever_arm, translation, model):
-    ship = ship_state(track, motion, t)
-    ref = None if translation else reference_state(track)
-    return ship, solve(mast, ship, target.at(t), lever_arm=lever_arm, model=model, reference=ref)
+def _stencil_angles(mast, track, motion, target, t, lever_arm, reference, model):
+    """(N, 3) gimbal angles α, γ, β at times ``t``."""
+    return np.stack(gimbal_angles_only(mast, ship_state(track, motion, t), target.at(t),
+                                       lever_arm=lever_arm, model=model, reference=reference),
+                    axis=-1)
 
 
 def simulate(mast: Mast, track: ShipTrack, motion: HarmonicMotion, target: Target,
@@ -134,12 +135,13 @@ def simulate(mast: Mast, track: ShipTrack, motion: HarmonicMotion, target: Targe
     SimulationResult
     """
     t = sample_times(duration, rate, max_samples)
-    ship, sol = _angles(mast, track, motion, target, t, lever_arm, translation, model)
+    ship = ship_state(track, motion, t)
+    reference = None if translation else reference_state(track)
+    target_t = target.at(t)
+    sol = solve(mast, ship, target_t, lever_arm=lever_arm, model=model, reference=reference)
     angles = np.stack([sol.alpha, sol.gamma, sol.beta], axis=-1)
-    _, before = _angles(mast, track, motion, target, t - RATE_STEP_S, lever_arm, translation, model)
-    _, after = _angles(mast, track, motion, target, t + RATE_STEP_S, lever_arm, translation, model)
-    prev = np.stack([before.alpha, before.gamma, before.beta], axis=-1)
-    nxt = np.stack([after.alpha, after.gamma, after.beta], axis=-1)
+    prev, nxt = (_stencil_angles(mast, track, motion, target, t + step, lever_arm, reference,
+                                 model) for step in (-RATE_STEP_S, RATE_STEP_S))
     up, down = wrap_angle(nxt - angles), wrap_angle(angles - prev)
     rate_ = (up + down) / (2.0 * RATE_STEP_S)
     accel = (up - down) / RATE_STEP_S ** 2
@@ -153,5 +155,5 @@ def simulate(mast: Mast, track: ShipTrack, motion: HarmonicMotion, target: Targe
     )
     return SimulationResult(
         t=t, roll=ship.roll, pitch=ship.pitch, yaw=ship.yaw, heading=ship.heading,
-        position=ship.position, target=target.at(t), solution=sol, gimbal_rate=rate_,
+        position=ship.position, target=target_t, solution=sol, gimbal_rate=rate_,
         gimbal_acceleration=accel, summary=summary)

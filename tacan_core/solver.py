@@ -108,8 +108,13 @@ def _true_geometry(xp, mast, h, heading, t1, target):
     return ck, sk, r_true, los_true
 
 
-def _evaluate(xp, mast, h, heading, att, target, h_cmd, heading_cmd, lever_arm, model):
-    """The whole computation on components; returns a dict of raw outputs."""
+def _evaluate(xp, mast, h, heading, att, target, h_cmd, heading_cmd, lever_arm, model,
+              realise=True):
+    """The whole computation on components; returns a dict of raw outputs.
+
+    With ``realise=False`` only the angles, flags and distances (what the rate stencil of
+    ``simulate`` needs) are returned.
+    """
     roll, pitch, yaw = att
     trig = exact.attitude_trig(xp, roll, pitch, yaw)
     t1 = exact.attitude_elements(trig)
@@ -138,11 +143,14 @@ def _evaluate(xp, mast, h, heading, att, target, h_cmd, heading_cmd, lever_arm, 
         dist_cmd = np.sqrt(sum((t - f) ** 2 for t, f in zip(target, f_cmd)))
         alpha, gamma, beta = paper.gimbal_angles(azimuth, elevation, roll, pitch, yaw)
         lock = np.cos(gamma) < exact.GIMBAL_LOCK_COS
+    rng = xp.hypot(xp.hypot(los_true[0], los_true[1]), los_true[2])
+    if not realise:
+        return dict(azimuth=azimuth, elevation=elevation, alpha=alpha, gamma=gamma, beta=beta,
+                    range=rng, dist_cmd=dist_cmd, zenith=zenith, gimbal_lock=lock)
     # Realise the commanded angles on the true ship.
     b_ship = exact.boresight_in_ship(xp, alpha, gamma, beta)
     b_head = exact.ship_to_heading(t1, b_ship)
     error = exact.angle_between(xp, b_head, los_true)
-    rng = xp.hypot(xp.hypot(los_true[0], los_true[1]), los_true[2])
     f_true = _add(h, exact.heading_to_geo(ck, sk, r_true))
     los_geo = exact.heading_to_geo(ck, sk, los_true)
     return dict(
@@ -234,7 +242,7 @@ _VECTORS = ("f_cmd", "f_true", "boresight", "line_of_sight")
 
 
 def _evaluate_in_chunks(mast, h, heading, att, t, h_cmd, heading_cmd, lever_arm, shape,
-                        same_state):
+                        same_state, realise):
     n = math.prod(shape)
 
     def flat(a):
@@ -252,7 +260,7 @@ def _evaluate_in_chunks(mast, h, heading, att, t, h_cmd, heading_cmd, lever_arm,
         raw = _evaluate(ARRAY, mast, tuple(c[sl] for c in h), heading[sl],
                         tuple(c[sl] for c in att), tuple(c[sl] for c in t),
                         None if same_state else tuple(c[sl] for c in h_cmd),
-                        None if same_state else heading_cmd[sl], lever_arm, "exact")
+                        None if same_state else heading_cmd[sl], lever_arm, "exact", realise)
         if not out:
             out = {k: (tuple(np.empty(n) for _ in range(3)) if k in _VECTORS else
                        np.empty(n, dtype=np.asarray(v).dtype)) for k, v in raw.items()}
@@ -266,7 +274,7 @@ def _evaluate_in_chunks(mast, h, heading, att, t, h_cmd, heading_cmd, lever_arm,
             for k, v in out.items()}
 
 
-def _solve_array(mast, ship, target, lever_arm, model, reference):
+def _solve_array(mast, ship, target, lever_arm, model, reference, realise=True):
     h, heading, att = _array_state("ship", ship)
     tgt = as_vector_array("target", target)
     t = (tgt[..., 0], tgt[..., 1], tgt[..., 2])
@@ -289,11 +297,13 @@ def _solve_array(mast, ship, target, lever_arm, model, reference):
     with np.errstate(invalid="ignore", divide="ignore"):
         if model == "exact" and math.prod(shape) > CHUNK_SAMPLES:
             raw = _evaluate_in_chunks(mast, h, heading, att, t, h_cmd, heading_cmd,
-                                      lever_arm, shape, reference is None)
+                                      lever_arm, shape, reference is None, realise)
         else:
             raw = _evaluate(ARRAY, mast, h, heading, att, t, h_cmd, heading_cmd, lever_arm,
-                            model)
+                            model, realise)
     _check_range(raw, shape)
+    if not realise:
+        return tuple(np.broadcast_to(raw[k], shape) for k in ("alpha", "gamma", "beta"))
 
     def full(x):
         x = np.broadcast_to(x, shape)
@@ -309,6 +319,27 @@ def _solve_array(mast, ship, target, lever_arm, model, reference):
         pointing_error=full(raw["pointing_error"]), boresight=vec(raw["boresight"]),
         line_of_sight=vec(raw["line_of_sight"]),
         flags=SolutionFlags(full(raw["zenith"]), full(raw["gimbal_lock"])))
+
+
+def _check_options(mast, ship, lever_arm, model, reference):
+    if not isinstance(mast, Mast):
+        raise ValueError(f"mast: expected a Mast, got {type(mast).__name__}")
+    if not isinstance(ship, ShipState):
+        raise ValueError(f"ship: expected a ShipState, got {type(ship).__name__}")
+    if reference is not None and not isinstance(reference, ShipState):
+        raise ValueError(f"reference: expected a ShipState or None, got {type(reference).__name__}")
+    if model not in MODELS:
+        raise ValueError(f"model: must be one of {MODELS}, got {model!r}")
+    if not isinstance(lever_arm, (bool, np.bool_)):
+        raise ValueError(f"lever_arm: expected a bool, got {type(lever_arm).__name__}")
+
+
+def gimbal_angles_only(mast: Mast, ship: ShipState, target, lever_arm: bool = True,
+                       model: str = "exact", reference: ShipState | None = None):
+    """``(alpha, gamma, beta)`` [rad] of :func:`solve`, without the realisation on the true
+    ship (pointing error, boresight, ...): about 40 % cheaper. Same arguments and errors."""
+    _check_options(mast, ship, lever_arm, model, reference)
+    return _solve_array(mast, ship, target, bool(lever_arm), model, reference, realise=False)
 
 
 def solve(mast: Mast, ship: ShipState, target, lever_arm: bool = True, model: str = "exact",
@@ -347,16 +378,7 @@ def solve(mast: Mast, ship: ShipState, target, lever_arm: bool = True, model: st
         shapes that do not broadcast, a target within ``MIN_RANGE_M`` of the platform
         centre, or (``model="paper"``) samples where the printed equations are undefined.
     """
-    if not isinstance(mast, Mast):
-        raise ValueError(f"mast: expected a Mast, got {type(mast).__name__}")
-    if not isinstance(ship, ShipState):
-        raise ValueError(f"ship: expected a ShipState, got {type(ship).__name__}")
-    if reference is not None and not isinstance(reference, ShipState):
-        raise ValueError(f"reference: expected a ShipState or None, got {type(reference).__name__}")
-    if model not in MODELS:
-        raise ValueError(f"model: must be one of {MODELS}, got {model!r}")
-    if not isinstance(lever_arm, (bool, np.bool_)):
-        raise ValueError(f"lever_arm: expected a bool, got {type(lever_arm).__name__}")
+    _check_options(mast, ship, lever_arm, model, reference)
     if model == "exact":
         sol = _solve_scalar(mast, ship, target, bool(lever_arm), reference)
         if sol is not None:

@@ -178,3 +178,23 @@ def test_angles_wrapped():
         a = getattr(sol, name)
         assert np.all(a > -np.pi) and np.all(a <= np.pi)
     assert np.all(sol.pointing_error <= 1e-9)
+
+
+def test_angles_only_path_equals_solve():
+    from tacan_core.solver import gimbal_angles_only
+    rng = np.random.default_rng(4)
+    n = 40_000                                   # above CHUNK_SAMPLES: the blockwise path
+    ship = ShipState(rng.normal(size=(n, 3)) * 100, rng.uniform(-3, 3, n),
+                     rng.normal(size=n) * 0.3, rng.normal(size=n) * 0.1, rng.normal(size=n) * 0.1)
+    target = rng.normal(size=(n, 3)) * 2000
+    ref = ShipState((0.0, 0.0, 0.0), 0.2)
+    for kw in (dict(), dict(lever_arm=False), dict(reference=ref), dict(model="paper")):
+        if kw.get("model") == "paper":
+            ship_, target_ = ShipState((200.0, 100.0, -2.0), 0.5, ship.roll, ship.pitch, ship.yaw), \
+                (1000.0, 500.0, -150.0)
+        else:
+            ship_, target_ = ship, target
+        sol = solve(MAST, ship_, target_, **kw)
+        for got, want in zip(gimbal_angles_only(MAST, ship_, target_, **kw),
+                             (sol.alpha, sol.gamma, sol.beta)):
+            np.testing.assert_array_equal(got, want)
