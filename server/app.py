@@ -23,10 +23,7 @@ from starlette.concurrency import run_in_threadpool
 
 import tacan_core as core
 
-try:  # optional: serialises numpy columns about 5x faster than json.dumps
-    import orjson
-except ImportError:  # pragma: no cover - depends on the environment
-    orjson = None
+import orjson
 
 from . import convert, errors, schemas
 from .csv_stream import iter_csv
@@ -220,11 +217,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                                               [c[2] for c in columns]),
                                      media_type="text/csv; charset=utf-8", headers=headers)
         payload = {"scenario": req.scenario, "parameters": params.model_dump(), "samples": n, "summary": summary}
-        if orjson is not None:  # every number was checked finite above
-            payload["columns"] = {name: np.ascontiguousarray(col) for name, col, _ in columns}
-            return Response(orjson.dumps(payload, option=orjson.OPT_SERIALIZE_NUMPY), media_type="application/json")
-        payload["columns"] = {name: col.tolist() for name, col, _ in columns}
-        return _json(payload)
+        # orjson writes numpy columns about 4x faster than json; every number is finite (above).
+        payload["columns"] = {name: np.ascontiguousarray(col) for name, col, _ in columns}
+        return Response(orjson.dumps(payload, option=orjson.OPT_SERIALIZE_NUMPY), media_type="application/json")
 
     # the gate first, so that CORS (when configured) wraps it and its 401/413 carry CORS headers
     app.add_middleware(GateMiddleware, max_body_bytes=settings.max_body_bytes, token=settings.api_token)

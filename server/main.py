@@ -38,7 +38,8 @@ def start_viewer(host: str, viewer_port: int) -> object | None:
         log.error("viewer not started: cannot import web.viewer.start_viewer (%s); serving the API only", exc)
         return None
     handle = _start(host=host, port=viewer_port, scenario="paper-case-1")
-    log.info("viewer on http://%s:%d", host, viewer_port)
+    # viser moves to the next free port when this one is busy: report the real one.
+    log.info("viewer on http://%s:%d", host, handle.port)
     return handle
 
 

@@ -11,7 +11,7 @@ import json
 from typing import Any, Callable
 
 #: Paths that never need the token: liveness and the API's own documentation.
-PUBLIC_PATHS = frozenset({"/health", "/openapi.json", "/docs", "/docs/oauth2-redirect", "/redoc"})
+PUBLIC_PATHS = frozenset({"/health"})
 
 
 class GateMiddleware:

@@ -46,10 +46,11 @@ def test_viewer_is_called_with_the_paper_scenario(monkeypatch):
     import types
 
     seen = {}
+    handle = types.SimpleNamespace(port=8125)          # viser moved to the next free port
     fake = types.ModuleType("web.viewer")
-    fake.start_viewer = lambda **k: seen.update(k) or "handle"
+    fake.start_viewer = lambda **k: seen.update(k) or handle
     monkeypatch.setitem(sys.modules, "web.viewer", fake)
-    assert main.start_viewer("127.0.0.1", 8124) == "handle"
+    assert main.start_viewer("127.0.0.1", 8124) is handle
     assert seen == {"host": "127.0.0.1", "port": 8124, "scenario": "paper-case-1"}
 
 

@@ -64,7 +64,8 @@ def test_solve_example_is_the_issue_example():
 def test_bearer_token():
     c = client(api_token="s3cret")
     for method, path, body in [("POST", "/solve", PAPER_SOLVE), ("POST", "/simulate", {"scenario": "paper-case-1"}),
-                               ("GET", "/scenarios", None), ("GET", "/scenarios/paper-case-1", None)]:
+                               ("GET", "/scenarios", None), ("GET", "/scenarios/paper-case-1", None),
+                               ("GET", "/openapi.json", None), ("GET", "/docs", None)]:
         kw = {"json": body} if body else {}
         r = c.request(method, path, **kw)
         assert r.status_code == 401, path

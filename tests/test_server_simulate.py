@@ -252,15 +252,3 @@ def test_scenario_parameters_pasted_into_simulate_give_the_preset():
     a = run(params).json()
     b = run({"scenario": "frigate-ss5", "duration_s": 2}).json()
     assert a["columns"] == b["columns"] and a["summary"] == b["summary"]
-
-
-def test_json_is_the_same_with_and_without_orjson(monkeypatch):
-    pytest.importorskip("orjson")
-    from server import app as app_module
-
-    body = {"scenario": "frigate-ss5-helo", "duration_s": 3}
-    first = run(body)
-    monkeypatch.setattr(app_module, "orjson", None)
-    second = run(body)
-    assert first.status_code == second.status_code == 200
-    assert first.json() == second.json()
