@@ -25,7 +25,7 @@ def _render(v):
 
 def test_opens_on_the_scenario_and_returns_a_handle(viewer):
     assert viewer.port > 0 and viewer.url.endswith(str(viewer.port))
-    assert viewer.state.config.scenario == "paper-case-1"
+    assert viewer.state.config.name == "paper-case-1"
     assert viewer.controls.S.value == 50.0 and viewer.controls.H.value == 30.0
 
 

@@ -45,7 +45,7 @@ class Controls:
         cfg = state.config
 
         with gui.add_folder("Scenario & playback"):
-            self.scenario = gui.add_dropdown("Scenario", tuple(core.SCENARIOS), initial_value=cfg.scenario)
+            self.scenario = gui.add_dropdown("Scenario", tuple(core.SCENARIOS), initial_value=cfg.name)
             self.play = gui.add_button("Pause", hint="Play or pause the animation")
             self.speed = gui.add_slider("Speed ×", 0.1, 4.0, 0.1, 1.0)
             self.time = gui.add_slider("Time [s]", 0.0, max(cfg.duration, 0.1), 0.01, 0.0)
@@ -93,7 +93,7 @@ class Controls:
         """Set every widget from ``cfg`` without writing back into the state."""
         self._sync.on = True
         try:
-            self.scenario.value = cfg.scenario
+            self.scenario.value = cfg.name
             self.time.max = max(cfg.duration, 0.1)
             self.lever_arm.value = cfg.lever_arm
             self.translation.value = cfg.translation

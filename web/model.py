@@ -19,26 +19,9 @@ from .transforms import ScenePoses, scene_poses
 DEFAULT_SCENARIO = "paper-case-1"
 
 
-@dataclass(frozen=True)
-class Config:
-    """Everything the model needs; the GUI edits it with ``dataclasses.replace``."""
-
-    scenario: str
-    mast: object            # tacan_core.Mast
-    track: object           # tacan_core.ShipTrack
-    motion: object          # tacan_core.HarmonicMotion
-    target: object          # tacan_core.Target
-    duration: float
-    lever_arm: bool = True
-    translation: bool = True
-    model: str = "exact"
-
-    @classmethod
-    def from_scenario(cls, name: str) -> "Config":
-        sc = core.get_scenario(name)
-        return cls(scenario=sc.name, mast=sc.mast, track=sc.track, motion=sc.motion, target=sc.target,
-                   duration=float(sc.duration), lever_arm=bool(sc.lever_arm), translation=bool(sc.translation),
-                   model=str(sc.model))
+#: The viewer's state is a tacan_core scenario that the controls edit with
+#: ``dataclasses.replace`` (its ``rate`` is unused: the viewer samples at its frame rate).
+Config = core.Scenario
 
 
 @dataclass(frozen=True)
@@ -62,27 +45,28 @@ class Frame:
     heave: float        # h's vertical offset from the track's rest height [m, z down]
 
 
-def evaluate(config: Config, t: float) -> Frame:
-    ship = core.ship_state(config.track, config.motion, float(t))
-    target = np.asarray(config.target.at(float(t)), dtype=float).reshape(3)
+def _solve_at(config: Config, t):
+    """The ship state, target and solution at time(s) ``t`` (scalar or array)."""
+    ship = core.ship_state(config.track, config.motion, t)
+    target = config.target.at(t)
     reference = None if config.translation else core.reference_state(config.track)
     sol = core.solve(config.mast, ship, target, lever_arm=config.lever_arm, model=config.model,
                      reference=reference)
+    return ship, target, sol
+
+
+def evaluate(config: Config, t: float) -> Frame:
+    ship, target, sol = _solve_at(config, float(t))
+    target = np.asarray(target, dtype=float).reshape(3)
     poses = scene_poses(config.mast, ship, sol, target)
-    rest_z = float(np.asarray(config.track.position, dtype=float).reshape(3)[2])
-    heave = float(np.asarray(ship.position, dtype=float).reshape(3)[2]) - rest_z
+    heave = float(np.asarray(ship.position, dtype=float).reshape(3)[2]) - config.track.position[2]
     return Frame(float(t), ship, target, sol, poses, heave)
 
 
 def evaluate_window(config: Config, t_end: float, span: float, samples: int):
     """The gimbal angles and pointing error over ``[t_end - span, t_end]`` (vectorised)."""
     t = np.linspace(max(0.0, t_end - span), max(t_end, 1e-6), samples)
-    ship = core.ship_state(config.track, config.motion, t)
-    target = config.target.at(t)
-    reference = None if config.translation else core.reference_state(config.track)
-    sol = core.solve(config.mast, ship, target, lever_arm=config.lever_arm, model=config.model,
-                     reference=reference)
-    return t, sol
+    return t, _solve_at(config, t)[2]
 
 
 class ViewerState:
@@ -90,7 +74,7 @@ class ViewerState:
 
     def __init__(self, scenario: str = DEFAULT_SCENARIO, playing: bool = True, speed: float = 1.0) -> None:
         self._lock = threading.Lock()
-        self._config = Config.from_scenario(scenario)
+        self._config = core.get_scenario(scenario)
         self._t = 0.0
         self._playing = playing
         self._speed = speed
@@ -113,7 +97,7 @@ class ViewerState:
             return self._config
 
     def load_scenario(self, name: str) -> Config:
-        config = Config.from_scenario(name)
+        config = core.get_scenario(name)
         with self._lock:
             self._config = config
             self._t = 0.0

@@ -115,7 +115,7 @@ class Viewer:
             cfg = snap.config
             if cfg is not self._last_config:
                 self.scene.set_geometry(cfg.mast, _rest_height(cfg))
-                if self._last_config is not None and cfg.scenario != self._last_config.scenario:
+                if self._last_config is not None and cfg.name != self._last_config.name:
                     self.controls.time.max = max(cfg.duration, 0.1)
             frame = evaluate(cfg, snap.t)
             now = time.monotonic()
