@@ -49,6 +49,13 @@ def printed_displacement(t1, mast):
     return tuple(m - r for m, r in zip(moved, r_star))
 
 
+def _at_samples(mask) -> str:
+    """`` at samples [...]`` for a batch, nothing for a single sample."""
+    if np.ndim(mask) == 0:
+        return ""
+    return f" at samples {[tuple(int(i) for i in r) for r in np.argwhere(mask)[:5]]}"
+
+
 def _acos(x):
     return np.arccos(np.clip(x, -1.0, 1.0))
 
@@ -73,10 +80,9 @@ def command_angles(h, heading, target, mast):
     dist = np.hypot(cf, tz - f[2])
     undefined = hc == 0.0
     if np.any(undefined):
-        idx = np.argwhere(np.atleast_1d(undefined))[:5].tolist()
         raise PaperModelUndefined(
             "target: model='paper' is undefined where the target is vertically above or "
-            f"below the ship's centre h (eq. 3 divides by |hc| = 0) at samples {idx}; "
+            f"below the ship's centre h (eq. 3 divides by |hc| = 0){_at_samples(undefined)}; "
             "use model='exact'")
     zenith = cf <= ZENITH_TOLERANCE * dist
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -122,8 +128,7 @@ def gimbal_angles(azimuth, elevation, roll, pitch, yaw):
         beta = np.arctan(-num / den)                                            # eq. (15)
     bad = ~(np.isfinite(alpha) & np.isfinite(beta))
     if np.any(bad):
-        idx = np.argwhere(np.atleast_1d(bad))[:5].tolist()
         raise PaperModelUndefined(
-            f"ship: eqs. (13)-(15) as printed have no value at samples {idx} (0/0); "
+            f"ship: eqs. (13)-(15) as printed have no value (0/0){_at_samples(bad)}; "
             "use model='exact'")
     return alpha, gamma, beta

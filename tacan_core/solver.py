@@ -165,14 +165,17 @@ def _evaluate(xp, mast, h, heading, att, target, h_cmd, heading_cmd, lever_arm, 
 
 def _check_range(raw, shape):
     close = np.asarray((raw["dist_cmd"] < MIN_RANGE_M) | (raw["range"] < MIN_RANGE_M))
-    if close.any():
-        close = np.broadcast_to(close, shape)
-        idx = [tuple(int(i) for i in row) for row in np.argwhere(close)[:5]] if shape else [()]
-        d = np.broadcast_to(np.minimum(raw["dist_cmd"], raw["range"]), shape)
-        dists = [float(d[i]) for i in idx]
-        raise ValueError(
-            f"target: at the platform centre (distance < {MIN_RANGE_M} m) at samples "
-            f"{idx}, distances {dists} m")
+    if not close.any():
+        return
+    d = np.broadcast_to(np.minimum(raw["dist_cmd"], raw["range"]), shape)
+    if shape == ():
+        raise ValueError(f"target: at the platform centre (distance {float(d):.3g} m "
+                         f"< {MIN_RANGE_M} m)")
+    close = np.broadcast_to(close, shape)
+    idx = [tuple(int(i) for i in row) for row in np.argwhere(close)[:5]]
+    raise ValueError(
+        f"target: at the platform centre (distance < {MIN_RANGE_M} m) at samples "
+        f"{idx}, distances {[float(d[i]) for i in idx]} m")
 
 
 # --------------------------------------------------------------------- fast path

@@ -47,7 +47,7 @@ def test_non_finite_in_a_batch_names_the_samples():
 
 def test_target_at_platform_centre_names_samples_and_distance():
     f = solve(MAST, SHIP, TARGET).platform_centre
-    with pytest.raises(ValueError, match=r"target: at the platform centre .* samples \[\(\)\]"):
+    with pytest.raises(ValueError, match=r"^target: at the platform centre \(distance [0-9.e+-]+ m < 1e-06 m\)$"):
         solve(MAST, SHIP, tuple(float(v) for v in f))
     targets = np.array([TARGET, f, TARGET])
     with pytest.raises(ValueError, match=r"samples \[\(1,\)\], distances \[\d"):
