@@ -44,13 +44,19 @@ def mast_to_wire(m: core.Mast) -> dict[str, float]:
     return {"offset_m": float(m.offset), "bearing_deg": math.degrees(m.bearing), "height_m": float(m.height)}
 
 
-# ------------------------------------------------------------------ /solve
-#: tacan_core field names of solve() inputs -> wire location after "body".
-SOLVE_FIELDS: dict[str, tuple[str, ...]] = {
+#: tacan_core field names of a Mast -> wire location after "body" (both endpoints).
+MAST_FIELDS: dict[str, tuple[str, ...]] = {
     "mast": ("mast",),
     "mast.offset": ("mast", "offset_m"),
     "mast.bearing": ("mast", "bearing_deg"),
     "mast.height": ("mast", "height_m"),
+}
+
+
+# ------------------------------------------------------------------ /solve
+#: tacan_core field names of solve() inputs -> wire location after "body".
+SOLVE_FIELDS: dict[str, tuple[str, ...]] = {
+    **MAST_FIELDS,
     "ship": ("ship",),
     "ship.position": ("ship", "position_m"),
     "ship.heading": ("ship", "heading_deg"),
@@ -211,10 +217,7 @@ def simulation_inputs(p: schemas.SimulationParameters) -> dict[str, Any]:
 
 #: tacan_core field names of simulate() inputs -> wire location after "body".
 SIMULATE_FIELDS: dict[str, tuple[str, ...]] = {
-    "mast": ("mast",),
-    "mast.offset": ("mast", "offset_m"),
-    "mast.bearing": ("mast", "bearing_deg"),
-    "mast.height": ("mast", "height_m"),
+    **MAST_FIELDS,
     "track": ("track",),
     "track.position": ("track", "position_m"),
     "track.heading": ("track", "heading_deg"),
