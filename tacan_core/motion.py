@@ -8,7 +8,7 @@ the track moves the heading frame itself (position h and heading K change in tim
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np

@@ -12,12 +12,11 @@ start (``simulate(translation=False)``).
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from . import frames, paper
+from . import frames
 from .scenarios import SCENARIOS, Scenario
 from .simulation import SimulationResult
 

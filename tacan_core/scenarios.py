@@ -7,7 +7,7 @@ A :class:`Scenario` holds every input of :func:`simulate`; override any of them 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from .geometry import Mast
 from .motion import Harmonic, HarmonicMotion, ShipTrack, Target

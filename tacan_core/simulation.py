@@ -13,9 +13,7 @@ at most 1 - cos(ω / (2 rate)) relative (2e-5 for a 3.5 s motion at 100 Hz).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 

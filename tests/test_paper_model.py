@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from hypothesis import assume, given, settings, strategies as st
 
-from tacan_core import SCENARIOS, Mast, ShipState, frames, paper, solve
+from tacan_core import SCENARIOS, ShipState, frames, paper, solve
 from tacan_core.reproduce import reproduction, section4_check
 
 MAST = SCENARIOS["paper-case-1"].mast
