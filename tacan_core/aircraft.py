@@ -11,8 +11,20 @@ aircraft sees. A perfect platform gives A = A0 and no error; a tilted or twisted
 (a gimbal angle off, an attitude error) rotates every decoded direction, and the bearing
 error of a tilt ε grows as ε tan(elevation).
 
-Functions take the gimbal angles as arguments, so the realised (servo) angles plug in
-where the ideal ones are used today. What this cannot do: the antenna's radiation pattern,
+**The realised antenna.** :func:`observe` (the one place a simulation's view is computed)
+takes the angles the servo *achieved* (``result.achieved``; on the ideal platform they
+are the command's, so the ideal figures are unchanged) on the true attitude and heading,
+the same ones the realisation stage put them on. **The nominal frame with a sensor.** The
+command was computed from the *sensed* attitude and heading: Ψk is measured from the
+sensed heading Ks, so the antenna's nominal frame, the one the aircraft decodes with, is
+``A0 = Ry(βk) Rz(Ψk) Rz(Ks)``, and Kc = Ks (``result.sensed``'s heading; the track's start
+heading without translation compensation, the true heading without a sensor). A0 does
+not depend on the attitude: with a perfect servo A0 = T(αc, γc, βc) T1(sensed) Rz(Ks),
+so ``A0ᵀ A = Rz(Ks)ᵀ T1(sensed)ᵀ T1(true) Rz(K)``: the decoded direction is turned by the
+sensor's attitude error, and a heading error δK alone shifts every decoded bearing by
+exactly δK. With a servo A = T(achieved) T1(true) Rz(K), and the servo's lag adds its tilt.
+
+Functions take the gimbal angles as arguments. What this cannot do: the antenna's radiation pattern,
 multipath, the TACAN's own bearing-measurement errors, magnetic variation (bearings are
 true), refraction's effect on the decoded elevation (the line of sight given is the
 direction the signal leaves the antenna).
@@ -30,7 +42,7 @@ from . import exact, frames
 from .geometry import ShipState, as_float_array, as_vector_array
 
 __all__ = ["AircraftView", "aircraft_view", "bearing_elevation", "view_of_solution", "observe",
-           "solve_and_view"]
+           "heading_of_command", "solve_and_view"]
 
 
 @dataclass(frozen=True)
@@ -74,7 +86,7 @@ def aircraft_view(alpha, gamma, beta, ship: ShipState, line_of_sight, azimuth, e
     Parameters
     ----------
     alpha, gamma, beta : array_like, shape S
-        Realised gimbal angles [rad] (the ideal solution's, or the servo's).
+        Realised gimbal angles [rad] (the ideal solution's, or the servo's achieved ones).
     ship : ShipState
         The true ship: heading K and attitude φ, θ, ψ [rad] (the position is not used).
     line_of_sight : array_like, shape S + (3,)
@@ -82,7 +94,8 @@ def aircraft_view(alpha, gamma, beta, ship: ShipState, line_of_sight, azimuth, e
     azimuth, elevation : array_like, shape S
         The command Ψk, βk [rad]: the antenna's nominal orientation.
     command_heading : array_like, optional
-        The heading Kc [rad] the command was computed for (default: the true heading).
+        The heading Kc [rad] the command was computed for (default: the true heading; with
+        a sensor, the sensed heading).
 
     Returns
     -------
@@ -127,7 +140,9 @@ def observe(track, target, result, translation: bool = True):
     track, target
         The simulation's track and target (as given to ``simulate``).
     result : SimulationResult
-        Its series: times, true ship state, solution.
+        Its series (or one block of ``simulate_blocks``): times, true ship state, solution
+        (the command's Ψk, βk and the realisation's line of sight), the achieved angles
+        and, with a sensor, the sensed heading.
     translation : bool
         As given to ``simulate``: without translation compensation the command's heading
         is the track's start heading.
@@ -137,16 +152,39 @@ def observe(track, target, result, translation: bool = True):
     (Sight, AircraftView)
         Range, true bearing and elevation, refraction and the below-horizon flag
         (:func:`tacan_core.motion.sight`); the decoded bearing and elevation and their
-        errors (:func:`aircraft_view`, today for the ideal gimbal angles of the solution).
+        errors (:func:`aircraft_view`) through the *realised* antenna: the achieved gimbal
+        angles on the true attitude and heading, decoded with the nominal frame of the
+        command (heading Kc: :func:`heading_of_command`).
     """
-    from .motion import reference_state, sight
+    from .motion import sight
 
     sol = result.solution
     ship = ShipState(position=result.position, heading=result.heading, roll=result.roll,
                      pitch=result.pitch, yaw=result.yaw)
-    kc = None if translation else reference_state(track).heading
-    return (sight(track, target, result.t, sol.true_platform_centre),
-            view_of_solution(sol, ship, kc))
+    if result.achieved is None:          # a result without the chain's columns
+        alpha, gamma, beta = sol.alpha, sol.gamma, sol.beta
+    else:
+        achieved = np.asarray(result.achieved, dtype=float)
+        alpha, gamma, beta = achieved[:, 0], achieved[:, 1], achieved[:, 2]
+    view = aircraft_view(alpha, gamma, beta, ship, sol.line_of_sight, sol.azimuth,
+                         sol.elevation, heading_of_command(track, result, translation))
+    return sight(track, target, result.t, sol.true_platform_centre), view
+
+
+def heading_of_command(track, result, translation: bool = True):
+    """The heading Kc [rad] a simulation's command was computed for, (N,) or None.
+
+    The track's start heading without translation compensation (``reference_state``); the
+    sensed heading (``result.sensed[:, 3]``) with a sensor; None (the true heading)
+    otherwise.
+    """
+    from .motion import reference_state
+
+    if not translation:
+        return reference_state(track).heading
+    if getattr(result, "sensed", None) is not None:
+        return np.asarray(result.sensed, dtype=float)[:, 3]
+    return None
 
 
 def solve_and_view(mast, ship: ShipState, where, lever_arm: bool = True, model: str = "exact"):

@@ -133,3 +133,150 @@ def test_elementwise_rotations_equal_the_reference_matrices():
         np.testing.assert_allclose(got, np.einsum("nij,nj->ni", mat(a), v), atol=1e-14)
         back = np.stack(fn(np.cos(a), -np.sin(a), comps), axis=-1)
         np.testing.assert_allclose(back, np.einsum("nji,nj->ni", mat(a), v), atol=1e-14)
+
+
+# ------------------------------------------------------------------ through the realised antenna
+def _scipy_decoded_series(achieved, heading, roll, pitch, yaw, u, azimuth, elevation, kc):
+    """:func:`_scipy_decoded` for (N,) series: the antenna frame built from the achieved
+    angles and the true attitude, the nominal frame from the command and its heading kc."""
+    def z(a):
+        return Rotation.from_euler("z", np.asarray(a, dtype=float)[:, None])
+
+    def y(a):
+        return Rotation.from_euler("y", np.asarray(a, dtype=float)[:, None])
+
+    def x(a):
+        return Rotation.from_euler("x", np.asarray(a, dtype=float)[:, None])
+
+    real = (z(heading) * z(yaw) * y(pitch) * x(roll) * z(achieved[:, 0]) * x(achieved[:, 1])
+            * y(achieved[:, 2]))
+    m = (z(kc + azimuth) * y(elevation)).apply(real.inv().apply(u))
+    return (np.mod(np.arctan2(m[:, 1], m[:, 0]), 2 * math.pi),
+            np.arctan2(-m[:, 2], np.hypot(m[:, 0], m[:, 1])))
+
+
+def test_observe_decodes_through_the_achieved_angles_and_the_sensed_heading():
+    """A lagging, rate-limited servo and a late, noisy, biased sensor with a heading error,
+    on a turning ship: ``observe`` equals scipy's explicit antenna frame built from
+    ``res.achieved`` (true attitude and heading) and decoded with the command's nominal
+    frame at the *sensed* heading, to 1e-12 rad. The ideal-angle view of the command is
+    visibly different (the servo's lag), so the check can fail."""
+    track = core.ShipTrack(heading=D(40.0), speed=8.0, turn_rate=D(1.0))
+    motion = core.HarmonicMotion(roll=core.Harmonic(D(15.0), 9.0), pitch=core.Harmonic(D(4.0), 6.0),
+                                 yaw=core.Harmonic(D(2.0), 12.0, 0.3))
+    target = core.Target((6000.0, -3000.0, -2500.0), (-120.0, 40.0, 0.0))
+    sensor = core.Sensor(latency=0.02, noise=D(0.01), bias=(D(0.1), D(-0.05), 0.0),
+                         heading_error=D(0.4), update_rate=50.0, seed=4)
+    servo = core.Servo(natural_frequency=2 * math.pi * 0.6, damping=0.6, rate_limit=D(10.0),
+                       feedforward=False)
+    res = core.simulate(MAST, track, motion, target, 30.0, 40.0, sensor=sensor, servo=servo)
+    _, view = core.observe(track, target, res)
+    sol = res.solution
+    sb, se = _scipy_decoded_series(res.achieved, res.heading, res.roll, res.pitch, res.yaw,
+                                   sol.line_of_sight, sol.azimuth, sol.elevation, res.sensed[:, 3])
+    np.testing.assert_allclose(core.frames.wrap_angle(view.bearing - sb), 0.0, atol=1e-12)
+    np.testing.assert_allclose(view.elevation - se, 0.0, atol=1e-12)
+    ship = core.ShipState(res.position, res.heading, res.roll, res.pitch, res.yaw)
+    commanded_view = core.view_of_solution(sol, ship)          # the command's angles, true K
+    assert np.max(np.abs(view.bearing_error - commanded_view.bearing_error)) > D(0.5)
+
+
+def test_observe_of_the_ideal_platform_is_the_solution_view():
+    """No sensor, no servo: the achieved angles are the solution's, and the view is the
+    one ``view_of_solution`` gives, bit for bit (the ideal figures are unchanged)."""
+    sc = core.SCENARIOS["frigate-ss5-harmonic"]
+    res = core.simulate(sc.mast, sc.track, sc.motion, sc.target, 5.0, 20.0)
+    _, view = core.observe(sc.track, sc.target, res)
+    ship = core.ShipState(res.position, res.heading, res.roll, res.pitch, res.yaw)
+    ideal = core.view_of_solution(res.solution, ship)
+    for name in ("bearing", "elevation", "bearing_error", "elevation_error"):
+        np.testing.assert_array_equal(getattr(view, name), getattr(ideal, name))
+
+
+@pytest.mark.parametrize("translation", [True, False])
+def test_a_sensor_heading_error_shifts_every_decoded_bearing_by_itself(translation):
+    """A heading error δK alone (ideal servo): the command is computed in axes turned by δK,
+    the antenna is turned by -δK against the truth, and the aircraft, decoding with the
+    nominal frame at the sensed heading, reads every bearing δK off, at any elevation and
+    through any roll; the elevation is untouched (A0ᵀ A = Rz(Ks)ᵀ Rz(K) exactly). Without
+    translation compensation the command uses the track's start heading (true, the sensed
+    one unused): the ship keeps its heading here, and no error is left."""
+    dk = D(0.7)
+    track = core.ShipTrack(heading=D(20.0), speed=0.0)
+    motion = core.HarmonicMotion(roll=core.Harmonic(D(20.0), 8.0), pitch=core.Harmonic(D(5.0), 5.0))
+    target = core.Target((4000.0, 2000.0, -1500.0), (-300.0, -150.0, 0.0))  # nearly overhead
+    res = core.simulate(MAST, track, motion, target, 20.0, 20.0, translation=translation,
+                        sensor=core.Sensor(heading_error=dk))
+    _, view = core.observe(track, target, res, translation)
+    assert np.ptp(np.degrees(view.true_elevation)) > 50.0
+    np.testing.assert_allclose(view.bearing_error, dk if translation else 0.0, atol=1e-12)
+    np.testing.assert_allclose(view.elevation_error, 0.0, atol=1e-12)
+
+
+ROLL = core.Harmonic(D(25.0), 8.0)
+POINT = core.Mast(0.0, 0.0, 0.0)
+
+
+def _ahead_or_abeam(elev_deg, bearing_deg, dist=20_000.0):
+    e, b = D(elev_deg), D(bearing_deg)
+    return core.Target((dist * math.cos(e) * math.cos(b), dist * math.cos(e) * math.sin(b),
+                        -dist * math.sin(e)))
+
+
+@pytest.mark.parametrize("elev_deg", [5.0, 30.0, 60.0])
+def test_sensor_latency_tilts_the_decoded_frame_about_the_roll_axis(elev_deg):
+    """Roll ±25° at 8 s, a point mast, a sensor 10 ms late, an ideal servo. The antenna is
+    rolled by ε(t) = φ(t) − φ(t − τ) about the bow: the decoded direction is the line of
+    sight turned by −ε about the bow (A0ᵀ A = Rx(ε)). Aircraft ahead at elevation e: bearing
+    error −atan(tan e sin ε) (ε tan e: it grows with the elevation), elevation error
+    asin(cos ε sin e) − e; abeam: bearing error 0, elevation error ε. All to 1e-13 rad,
+    ε from the closed-form motion."""
+    track, e = core.ShipTrack(), D(elev_deg)
+    motion = core.HarmonicMotion(roll=ROLL)
+    sensor = core.Sensor(latency=0.01)
+    ahead = _ahead_or_abeam(elev_deg, 0.0)
+    res = core.simulate(POINT, track, motion, ahead, 16.0, 100.0, sensor=sensor)
+    eps = ROLL(res.t) - ROLL(res.t - 0.01)
+    _, view = core.observe(track, ahead, res)
+    np.testing.assert_allclose(view.bearing_error, -np.arctan(np.tan(e) * np.sin(eps)), atol=1e-13)
+    np.testing.assert_allclose(view.elevation_error, np.arcsin(np.cos(eps) * np.sin(e)) - e,
+                               atol=1e-13)
+    peak = 2 * ROLL.amplitude * math.sin(math.pi * 0.01 / ROLL.period)     # 2A sin(ωτ/2)
+    assert np.max(np.abs(view.bearing_error)) == pytest.approx(
+        math.atan(math.tan(e) * math.sin(peak)), rel=1e-4)
+    abeam = _ahead_or_abeam(elev_deg, 90.0)
+    res = core.simulate(POINT, track, motion, abeam, 16.0, 100.0, sensor=sensor)
+    _, view = core.observe(track, abeam, res)
+    np.testing.assert_allclose(view.bearing_error, 0.0, atol=1e-13)
+    np.testing.assert_allclose(view.elevation_error, eps, atol=1e-13)
+
+
+@pytest.mark.parametrize("feedforward", [False, True])
+def test_servo_lag_on_roll_gives_the_bearing_error_of_its_tilt(feedforward):
+    """Roll ±25° at 8 s, aircraft ahead at 10°, 30°, 60°, a perfect sensor and a linear servo
+    (0.5 Hz, ζ 0.7): the cross-level axis lags its command, γc = −φ, and the antenna is
+    tilted about the bow by δ = γa − γc. The decoded bearing error is −atan(tan e sin δ)
+    sample by sample (1e-13 rad), and once the start-up transient has gone its peak is
+    atan(tan e sin(A |1 − H(jω)|)) with H the closed loop of docs/servo.md (S2), within
+    0.1 %: the servo's tilt, seen as a bearing error growing as tan e."""
+    wn, zeta = 2 * math.pi * 0.5, 0.7
+    servo = core.Servo(natural_frequency=wn, damping=zeta, feedforward=feedforward)
+    w = 2 * math.pi / ROLL.period
+    kf = 1.0 if feedforward else 0.0
+    h = (wn ** 2 + 2j * zeta * wn * kf * w) / (wn ** 2 - w ** 2 + 2j * zeta * wn * w)
+    tilt = ROLL.amplitude * abs(1.0 - h)
+    peaks = []
+    for elev_deg in (10.0, 30.0, 60.0):
+        e, target = D(elev_deg), _ahead_or_abeam(elev_deg, 0.0)
+        res = core.simulate(POINT, core.ShipTrack(), core.HarmonicMotion(roll=ROLL), target,
+                            40.0, 200.0, servo=servo)
+        np.testing.assert_allclose(res.commanded[:, 1], -res.roll, atol=1e-12)
+        delta = res.achieved[:, 1] - res.commanded[:, 1]
+        _, view = core.observe(core.ShipTrack(), target, res)
+        np.testing.assert_allclose(view.bearing_error, -np.arctan(np.tan(e) * np.sin(delta)),
+                                   atol=1e-13)
+        late = res.t >= 16.0
+        peak = float(np.max(np.abs(view.bearing_error[late])))
+        assert peak == pytest.approx(math.atan(math.tan(e) * math.sin(tilt)), rel=1e-3)
+        peaks.append(peak)
+    assert peaks[0] < peaks[1] < peaks[2]

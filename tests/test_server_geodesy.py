@@ -211,3 +211,30 @@ def test_simulate_waypoint_track():
                ("body", "track", "waypoints_deg"))
     assert_422(simulate({"scenario": "orbit-100nmi", "duration_s": 1.0,
                          "track": {"waypoints_deg": wps, "speed_mps": 0}}), ("body", "track", "speed_mps"))
+
+
+def test_simulate_aircraft_errors_are_those_of_the_realised_antenna():
+    """/simulate's aircraft-seen errors come through the realised antenna. A sensor heading
+    error of 0.5° alone shifts every decoded bearing by exactly 0.5° (the aircraft decodes
+    with the command's frame at the sensed heading), in JSON and CSV and in the summary;
+    with a slow servo the columns equal ``tacan_core.observe`` of the same run (the
+    achieved angles), which differ from the ideal platform's zero."""
+    body = {"scenario": "approach-20nmi", "duration_s": 3.0, "sensor": {"heading_error_deg": 0.5}}
+    r = simulate(body)
+    assert r.status_code == 200, r.text[:400]
+    col = r.json()["columns"]
+    np.testing.assert_allclose(col["bearing_error_deg"], 0.5, atol=1e-9)
+    np.testing.assert_allclose(col["elevation_error_deg"], 0.0, atol=1e-9)
+    assert r.json()["summary"]["max_bearing_error_deg"] == pytest.approx(0.5, abs=1e-9)
+    rows = list(csv.reader(io.StringIO(simulate(body, csv_=True).text)))
+    j = rows[0].index("bearing_error_deg")
+    np.testing.assert_allclose([float(row[j]) for row in rows[1:]], 0.5, atol=1e-6)
+    servo = core.Servo(natural_frequency=2 * math.pi * 0.3, damping=0.7, feedforward=False)
+    r = simulate({"scenario": "approach-20nmi", "duration_s": 3.0,
+                  "servo": {"natural_frequency_hz": 0.3, "damping": 0.7, "feedforward": False}})
+    assert r.status_code == 200, r.text[:400]
+    sc = dataclasses.replace(core.get_scenario("approach-20nmi"), duration=3.0, servo=servo)
+    _, view = core.observe(sc.track, sc.target, sc.run())
+    assert np.max(np.abs(view.bearing_error)) > 1e-3
+    np.testing.assert_allclose(r.json()["columns"]["bearing_error_deg"], np.degrees(view.bearing_error),
+                               atol=1e-9)
