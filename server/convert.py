@@ -315,7 +315,7 @@ def _track_to_wire(tr: Any) -> dict[str, Any]:
     if isinstance(tr, core.WaypointTrack):
         return {"waypoints_deg": [[degrees_exact(a), degrees_exact(b)] for a, b in tr.waypoints],
                 "alt_m": float(tr.height), "heading_deg": 0.0, "speed_mps": float(tr.speed),
-                "turn_rate_deg_s": 0.0}
+                "turn_rate_deg_s": 0.0 if tr.turn_rate is None else degrees_exact(tr.turn_rate)}
     if isinstance(tr, core.GeodeticTrack):
         return {"lat_deg": degrees_exact(tr.latitude), "lon_deg": degrees_exact(tr.longitude),
                 "alt_m": float(tr.height), "heading_deg": degrees_exact(tr.course),
@@ -519,13 +519,16 @@ def _switch_forms(base: dict[str, Any], overrides: dict[str, Any]) -> dict[str, 
             base["track"] = {k: v for k, v in tr.items() if k not in ("position_m", "turn_rate_deg_s")}
             switched = True
         elif over.get("position_m") is not None and tr.get("position_m") is None:
-            base["track"] = {k: v for k, v in tr.items() if k not in schemas.TRACK_GEODETIC_FIELDS}
+            # a waypoint track's turn rate is not a flat track's constant rate of turn
+            drop = schemas.TRACK_GEODETIC_FIELDS + (("turn_rate_deg_s",) if tr.get("waypoints_deg") else ())
+            base["track"] = {k: v for k, v in tr.items() if k not in drop}
             switched = True
         # between the two geodetic forms: waypoints replace a start point, and back
         if over.get("waypoints_deg") is not None:
             base["track"] = {k: v for k, v in base["track"].items() if k not in ("lat_deg", "lon_deg")}
         elif over.get("lat_deg") is not None or over.get("lon_deg") is not None:
-            base["track"] = {k: v for k, v in base["track"].items() if k != "waypoints_deg"}
+            base["track"] = {k: v for k, v in base["track"].items()
+                             if k not in ("waypoints_deg",) + (("turn_rate_deg_s",) if tr.get("waypoints_deg") else ())}
     if switched and overrides.get("earth") is None:
         base.pop("earth", None)           # the default follows the track's new form
         if overrides.get("refraction") is None:
@@ -626,9 +629,14 @@ def _track_to_core(p: schemas.SimulationParameters) -> Any:
         return core.ShipTrack(position=tuple(tr.position_m), heading=_rad(tr.heading_deg), speed=tr.speed_mps,
                               turn_rate=_rad(tr.turn_rate_deg_s))
     if tr.waypoints_deg is not None:
+        if tr.turn_rate_deg_s < 0.0:
+            raise DomainError(("body", "track", "turn_rate_deg_s"),
+                              f"a waypoint track turns the way its legs go: give the turn rate's size, > 0, "
+                              f"or 0 for a step of course at each waypoint, got {tr.turn_rate_deg_s:g} deg/s")
         return core.WaypointTrack(waypoints=np.radians(np.asarray(tr.waypoints_deg, dtype=float)),
                                   speed=tr.speed_mps, height=0.0 if tr.alt_m is None else tr.alt_m,
-                                  earth=_earth(p), refraction=p.refraction)
+                                  earth=_earth(p), refraction=p.refraction,
+                                  turn_rate=None if tr.turn_rate_deg_s == 0.0 else _rad(tr.turn_rate_deg_s))
     return core.GeodeticTrack(latitude=_rad(tr.lat_deg), longitude=_rad(tr.lon_deg),
                               height=0.0 if tr.alt_m is None else tr.alt_m, course=_rad(tr.heading_deg),
                               speed=tr.speed_mps, earth=_earth(p), refraction=p.refraction)

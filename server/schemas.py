@@ -572,7 +572,8 @@ class TrackIn(BaseModel):
 
     Either ``position_m`` (NED metres: the flat model, ``turn_rate_deg_s`` allowed) or
     ``lat_deg``, ``lon_deg``, ``alt_m`` (WGS-84: a constant course ``heading_deg`` over the
-    ellipsoid, a rhumb line).
+    ellipsoid, a rhumb line), or ``waypoints_deg`` (WGS-84 rhumb-line legs, with fly-by turns
+    at ``turn_rate_deg_s`` when it is > 0).
     """
 
     model_config = _STRICT
@@ -585,10 +586,15 @@ class TrackIn(BaseModel):
     waypoints_deg: Optional[list[Annotated[list[Longitude], Field(min_length=2, max_length=2)]]] = Field(
         None, min_length=2, max_length=1000,
         description="[[lat, lon], ...] [deg]: rhumb-line legs between waypoints at speed_mps, from the first at "
-                    "t = 0 (instead of lat_deg/lon_deg; the course steps at each waypoint)")
+                    "t = 0 (instead of lat_deg/lon_deg); at each waypoint a fly-by turn at turn_rate_deg_s, or a "
+                    "step of course when that is 0")
     heading_deg: Angle = Field(0.0, description="K at t = 0 [deg]; a geodetic track's constant course")
     speed_mps: Speed = Field(0.0, description="speed over ground along the heading [m/s]")
-    turn_rate_deg_s: TurnRate = Field(0.0, description="dK/dt [deg/s] (flat track only)")
+    turn_rate_deg_s: TurnRate = Field(0.0, description="flat track: dK/dt [deg/s], positive to starboard; "
+                                                       "waypoints_deg: the rate of the fly-by turns at the "
+                                                       "waypoints [deg/s], > 0 (radius speed_mps / rate, each "
+                                                       "turn within its legs), 0 (default): the course steps "
+                                                       "at each waypoint; not for lat_deg/lon_deg")
 
     @model_validator(mode="after")
     def _one_form(self) -> "TrackIn":
@@ -603,8 +609,9 @@ class TrackIn(BaseModel):
             raise ValueError("alt_m: a NED track's height is -position_m[2]")
         if forms == ["lat_deg/lon_deg"] and (self.lat_deg is None or self.lon_deg is None):
             raise ValueError("a geodetic track needs lat_deg and lon_deg")
-        if self.geodetic and self.turn_rate_deg_s != 0.0:
-            raise ValueError("turn_rate_deg_s: a geodetic track keeps a constant course (a rhumb line)")
+        if forms == ["lat_deg/lon_deg"] and self.turn_rate_deg_s != 0.0:
+            raise ValueError("turn_rate_deg_s: a geodetic track from lat_deg/lon_deg keeps a constant course "
+                             "(a rhumb line); waypoints_deg turn at it")
         return self
 
     @property

@@ -31,7 +31,8 @@ from typing import Any
 
 import numpy as np
 import pymap3d
-from pymap3d import lox, rsphere, vincenty
+from pymap3d import latitude as _latitude
+from pymap3d import lox, rcurve, rsphere, vincenty
 
 from .errors import InputError
 from .geometry import as_float_array, as_vector_array
@@ -40,7 +41,8 @@ __all__ = [
     "EARTH_MODELS", "REFRACTION_MODELS", "K_FACTORS", "MIN_HEIGHT_M", "MAX_HEIGHT_M",
     "MAX_TRACK_LATITUDE", "check_latitude", "check_longitude", "check_height", "check_earth",
     "check_refraction", "geodetic_to_ned", "ned_to_geodetic", "flat_ned", "rhumb_reckon",
-    "rhumb_inverse", "geodesic_reckon", "gaussian_radius", "effective_elevation",
+    "rhumb_inverse", "geodesic_reckon", "isometric_latitude", "from_isometric",
+    "parallel_radius", "rhumb_length_of_map_distance", "gaussian_radius", "effective_elevation",
     "refraction_correction", "radio_horizon_distance", "Placement", "place", "Sight", "sight",
 ]
 
@@ -164,6 +166,52 @@ def geodesic_reckon(lat, lon, azimuth, distance):
     lat, lon, azimuth, distance = _full(lat, lon, azimuth, distance)
     lat2, lon2 = vincenty.vreckon(lat, lon, distance, azimuth, deg=False)
     return np.reshape(lat2, lat.shape), np.reshape(lon2, lat.shape)
+
+
+def isometric_latitude(lat):
+    """The isometric latitude ψ [rad] of geodetic latitude(s) ``lat`` [rad] (pymap3d).
+
+    (λ, ψ) is the ellipsoid's Mercator map: conformal (angles, hence courses, are kept),
+    rhumb lines are straight lines in it (pymap3d's loxodromes are computed so), and a
+    ground length is ``parallel_radius(lat)`` times the map length at that latitude."""
+    return np.asarray(_latitude.geodetic2isometric(np.asarray(lat, dtype=float), deg=False),
+                      dtype=float)
+
+
+def from_isometric(psi):
+    """Geodetic latitude(s) [rad] of isometric latitude(s) ``psi`` [rad] (pymap3d): the
+    inverse of :func:`isometric_latitude` (round trip within 2e-12 rad)."""
+    return np.asarray(_latitude.isometric2geodetic(np.asarray(psi, dtype=float), deg=False),
+                      dtype=float)
+
+
+def parallel_radius(lat):
+    """Radius [m] of the parallel at geodetic latitude ``lat`` [rad], N cos φ (pymap3d):
+    ground metres per radian of longitude, the scale of the (λ, ψ) Mercator map."""
+    return np.asarray(rcurve.parallel(np.asarray(lat, dtype=float), deg=False), dtype=float)
+
+
+#: Gauss-Legendre nodes and weights on [0, 1] for :func:`rhumb_length_of_map_distance`.
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(8)
+_GL_X, _GL_W = 0.5 * (_GL_X + 1.0), 0.5 * _GL_W
+
+
+def rhumb_length_of_map_distance(lat, course, map_distance):
+    """Ground length [m] of the rhumb line that leaves latitude ``lat`` [rad] on ``course``
+    [rad] and covers ``map_distance`` [rad] in the (λ, ψ) Mercator map.
+
+    ∫ N(φ) cos φ dℓ along the map segment, φ(ℓ) = φ(ψ0 + ℓ cos course), by 8-point
+    Gauss-Legendre quadrature of pymap3d's parallel radius (exact to rounding for the
+    smooth integrand of a segment of a few km; an east-west line is ``N cos φ`` times
+    the map distance exactly). Unlike ``rhumb_inverse`` on the segment's end points it
+    needs no inverse isometric latitude at the far end, so it stays accurate for courses
+    near east or west, where the far end's latitude differs from the start's by rounding.
+    """
+    lat, course, dm = (np.asarray(v, dtype=float) for v in (lat, course, map_distance))
+    psi0 = isometric_latitude(lat)
+    nodes = psi0[..., None] + (dm * np.cos(course))[..., None] * _GL_X
+    scale = parallel_radius(from_isometric(nodes))
+    return dm * np.sum(scale * _GL_W, axis=-1)
 
 
 def gaussian_radius(lat):

@@ -238,3 +238,26 @@ def test_simulate_aircraft_errors_are_those_of_the_realised_antenna():
     assert np.max(np.abs(view.bearing_error)) > 1e-3
     np.testing.assert_allclose(r.json()["columns"]["bearing_error_deg"], np.degrees(view.bearing_error),
                                atol=1e-9)
+
+
+def test_simulate_waypoint_track_with_fly_by_turns():
+    """turn_rate_deg_s on a waypoint track: fly-by turns at that rate (the heading column
+    never changes faster than it; without it, the course steps), echoed in the parameters;
+    a negative rate, a turn that does not fit its legs and a turn rate on a lat_deg/lon_deg
+    track are 422s naming the field."""
+    wps = [[56.0, 3.0], [56.05, 3.0], [56.05, 3.1]]             # a 90° turn to starboard
+    base = {"scenario": "orbit-100nmi", "duration_s": 620.0, "rate_hz": 2.0}
+    r = simulate({**base, "track": {"waypoints_deg": wps, "speed_mps": 10, "turn_rate_deg_s": 1.0}})
+    assert r.status_code == 200, r.text[:400]
+    assert r.json()["parameters"]["track"]["turn_rate_deg_s"] == 1.0
+    heading = np.unwrap(np.radians(r.json()["columns"]["heading_deg"]))
+    assert np.degrees(np.max(np.abs(np.diff(heading)))) * 2.0 <= 1.0 + 1e-9
+    assert np.degrees(heading[-1] - heading[0]) == pytest.approx(90.0, abs=0.01)
+    steps = simulate({**base, "track": {"waypoints_deg": wps, "speed_mps": 10}}).json()["columns"]["heading_deg"]
+    assert np.max(np.abs(np.diff(np.unwrap(np.radians(steps))))) == pytest.approx(math.pi / 2, abs=0.01)
+    for track, loc in (({"waypoints_deg": wps, "speed_mps": 10, "turn_rate_deg_s": -1.0},
+                        ("body", "track", "turn_rate_deg_s")),
+                       ({"waypoints_deg": wps, "speed_mps": 10, "turn_rate_deg_s": 0.01},
+                        ("body", "track", "turn_rate_deg_s")),
+                       ({"lat_deg": 56.0, "lon_deg": 3.0, "turn_rate_deg_s": 1.0}, ("body", "track"))):
+        assert_422(simulate({**base, "duration_s": 1.0, "track": track}), loc)
