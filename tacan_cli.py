@@ -385,15 +385,7 @@ def _serve(args: argparse.Namespace) -> int:
 
 
 def _view(args: argparse.Namespace) -> int:
-    from tacan_core import SCENARIOS
     from web.viewer import run_viewer
-
-    sc = SCENARIOS.get(args.scenario)
-    if sc is not None and sc.geodetic:
-        print(f"tacan view: scenario: {args.scenario!r} is geodetic; the viewer shows the flat "
-              f"presets for now ({', '.join(n for n, s in SCENARIOS.items() if not s.geodetic)})",
-              file=sys.stderr)
-        return 2
 
     settings = _settings()
     run_viewer(host=settings.host if args.host is None else args.host,

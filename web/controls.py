@@ -21,6 +21,8 @@ import numpy as np
 import tacan_core as core
 
 from . import access
+from .controls_geo import GeoControls
+from .geo import slider_track, vector_target
 from .model import Config, ViewerState
 
 DEG = 180.0 / math.pi
@@ -56,10 +58,8 @@ class Controls:
         cfg = state.config
 
         with gui.add_folder("Scenario & playback"):
-            # Geodetic presets (round Earth) wait for the viewer's plan view and direction
-            # marker (issue 12); the controls below edit flat ShipTracks only.
-            flat = tuple(n for n, sc in core.SCENARIOS.items() if not sc.geodetic)
-            self.scenario = gui.add_dropdown("Scenario", flat, initial_value=cfg.name)
+            # every preset, geodetic ones too (web.controls_geo disables what they cannot use)
+            self.scenario = gui.add_dropdown("Scenario", tuple(core.SCENARIOS), initial_value=cfg.name)
             self.play = gui.add_button("Pause", hint="Play or pause the animation")
             self.speed = gui.add_slider("Speed ×", 0.1, 4.0, 0.1, 1.0)
             self.time = gui.add_slider("Time [s]", 0.0, max(cfg.duration, 0.1), 0.01, 0.0)
@@ -68,6 +68,11 @@ class Controls:
             from .plots import Plots
 
             self.plots = Plots(gui)
+        with gui.add_folder("Plan view"):
+            from .planview import PlanView
+
+            self.planview = PlanView(gui)
+            self.far_text = gui.add_markdown("", visible=False)   # a far target's label (web.farfield)
         with gui.add_folder("Camera (this tab)"):
             self.cam_follow = gui.add_button("Follow the ship")
             self.cam_gimbal = gui.add_button("Close-up on the gimbal")
@@ -94,6 +99,7 @@ class Controls:
         with gui.add_folder("Target", expand_by_default=False):
             self.target_pos = gui.add_vector3("Position N,E,D [m]", (0.0, 0.0, 0.0), step=1.0)
             self.target_vel = gui.add_vector3("Velocity N,E,D [m/s]", (0.0, 0.0, 0.0), step=0.5)
+            self.geo = GeoControls(gui, self)   # flat-only controls off for a geodetic scenario
 
         self.sync_from_config(cfg)
         self._wire(on_camera)
@@ -115,7 +121,7 @@ class Controls:
         sliders += [h for amp, per, _ in self.waves.values() for h in (amp, per)]
         out += [(h, a.slider_range(h), True) for h in sliders]
         out += [(b, a.button_press, False) for b in (self.cam_follow, self.cam_gimbal, self.cam_top, self.cam_free)]
-        return out
+        return self.geo.guard(out)
 
     # --- state -> widgets -----------------------------------------------------------
 
@@ -131,7 +137,7 @@ class Controls:
             self.lever_arm.value = cfg.lever_arm
             self.translation.value = cfg.translation
             self.model.value = cfg.model
-            m, tr = cfg.mast, cfg.track
+            m, tr = cfg.mast, slider_track(cfg.track)
             self.S.value = _clip(m.offset, 0.0, self.S.max)
             self.P.value = _clip(((m.bearing * DEG + 180.0) % 360.0) - 180.0, -180.0, 180.0)
             self.H.value = _clip(m.height, 0.0, self.H.max)
@@ -145,8 +151,10 @@ class Controls:
                 h = getattr(cfg.motion, field) if harmonic else None
                 amp.value = 0.0 if h is None else _clip(h.amplitude * scale, 0.0, amp.max)
                 per.value = DEFAULT_PERIOD if h is None else _clip(h.period, 1.0, 30.0)
-            self.target_pos.value = tuple(float(x) for x in np.asarray(cfg.target.position, float).reshape(3))
-            self.target_vel.value = tuple(float(x) for x in np.asarray(cfg.target.velocity, float).reshape(3))
+            target = vector_target(cfg.target)
+            self.target_pos.value = tuple(float(x) for x in np.asarray(target.position, float).reshape(3))
+            self.target_vel.value = tuple(float(x) for x in np.asarray(target.velocity, float).reshape(3))
+            self.geo.apply(cfg)
         finally:
             self._sync.on = False
 
@@ -206,6 +214,8 @@ class Controls:
 
         def track_changed(_):
             tr = st.config.track
+            if core.is_geodetic_track(tr):   # its sliders are disabled (web.controls_geo)
+                return
             st.update(track=dataclasses.replace(tr, heading=float(self.K.value) * RAD,
                                                 speed=float(self.ship_speed.value),
                                                 turn_rate=float(self.turn_rate.value) * RAD))
@@ -233,6 +243,8 @@ class Controls:
             per.on_update(guarded(waves_changed))
 
         def target_changed(_):
+            if st.config.geodetic:
+                return
             st.update(target=core.Target(tuple(float(x) for x in self.target_pos.value),
                                          tuple(float(x) for x in self.target_vel.value)))
 

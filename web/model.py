@@ -15,6 +15,7 @@ import numpy as np
 import tacan_core as core
 from tacan_core.geometry import check_scalar
 
+from .geo import rest_height
 from .transforms import ScenePoses, scene_poses
 
 DEFAULT_SCENARIO = "paper-case-1"
@@ -59,7 +60,7 @@ def evaluate(config: Config, t: float) -> Frame:
     ship, target, sol = _solve_at(config, float(t))
     target = np.asarray(target, dtype=float).reshape(3)
     poses = scene_poses(config.mast, ship, sol, target)
-    heave = float(np.asarray(ship.position, dtype=float).reshape(3)[2]) - config.track.position[2]
+    heave = float(np.asarray(ship.position, dtype=float).reshape(3)[2]) - rest_height(config.track)
     return Frame(float(t), ship, target, sol, poses, heave)
 
 

@@ -60,6 +60,9 @@ def hull_dims_for(mast, rest_height: float) -> HullDims:
 
 
 SEA_PATCH = 720.0
+#: half-width of the open sea square that moves with the ship [m]: the scene's extent (a target
+#: farther than this from f is drawn as a direction marker at this distance, web.farfield)
+OPEN_SEA_HALF_WIDTH_M = 12000.0
 SEA_WAVELENGTH = 48.0
 
 
@@ -117,7 +120,7 @@ class Scene:
                            receive_shadow=False, cast_shadow=False)
         # the open sea beyond the wave patch: a square with the patch cut out, so that only
         # one translucent layer lies over the grid anywhere
-        far, near = 12000.0, SEA_PATCH / 2
+        far, near = OPEN_SEA_HALF_WIDTH_M, SEA_PATCH / 2
         ring = [(-far, -far), (far, -far), (far, far), (-far, far), (-near, -near), (near, -near), (near, near),
                 (-near, near)]
         flat = (np.array([(x, y, 0.0) for x, y in ring], np.float32),

@@ -25,6 +25,8 @@ import viser
 from . import access
 from .cameras import CameraRig
 from .controls import Controls
+from .farfield import FarField
+from .geo import TargetHeading, rest_height
 from .model import DEFAULT_SCENARIO, Frame, ViewerState, evaluate
 from .plots import Plots, readout_markdown, target_label
 from .scene import Scene
@@ -57,7 +59,7 @@ def token_from_env(env=None) -> str | None:
 
 
 def _rest_height(config) -> float:
-    return float(np.asarray(config.track.position, dtype=float).reshape(3)[2])
+    return rest_height(config.track)   # a geodetic track's too (web.geo)
 
 
 def _target_heading(config) -> float:
@@ -99,6 +101,8 @@ class Viewer:
             self.firewall.guard(handle, check, shared)
         self.controls.set_playing_label(autoplay)
         self.plots: Plots = self.controls.plots
+        self.farfield = FarField(self.server.scene, self.scene.target, self.controls.far_text)
+        self.target_heading = TargetHeading()   # the aircraft's heading in a geodetic scene (web.geo)
         self.frame: Frame | None = None
         self.frames_rendered = 0
         self.errors = 0
@@ -191,7 +195,9 @@ class Viewer:
             due = {k: force_side_panels or changed or now >= v for k, v in self._next.items()}
             with self.server.atomic():
                 label = target_label(frame) if due["label"] else None
-                self.scene.apply(frame.poses, frame.heave, label=label, target_heading=_target_heading(cfg))
+                heading = self.target_heading(cfg, frame.t, due["label"]) if cfg.geodetic else _target_heading(cfg)
+                self.scene.apply(frame.poses, frame.heave, label=label, target_heading=heading)
+                self.farfield.apply(frame, cfg, label_due=due["label"])
                 self.cameras.update(frame.poses, sea_z=frame.heave)
                 if due["readout"]:
                     self.controls.readout.content = readout_markdown(frame, cfg)
@@ -199,6 +205,7 @@ class Viewer:
                     self.controls.set_time_display(frame.t)
             if due["plot"]:
                 self.plots.update(cfg, frame.t)
+            self.controls.planview.update(cfg, frame.t, force=force_side_panels or changed)
             for k, hz in (("readout", READOUT_HZ), ("plot", PLOT_HZ), ("slider", TIME_SLIDER_HZ), ("label", LABEL_HZ)):
                 if due[k]:
                     self._next[k] = now + 1.0 / hz
