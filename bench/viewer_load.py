@@ -12,6 +12,9 @@ stays connected while the scenario plays. Reported:
   sends a frame's updates, made inside ``server.atomic()``, together;
 - server CPU: the child's user+system CPU time over the window, in % of one core.
 
+- plan-view redraws/s and whether the far-target marker shows (a geodetic preset such as
+  ``straight-200nmi``: the target 370 km away is drawn as the direction marker).
+
     python bench/viewer_load.py [--seconds 20] [--scenario paper-case-1] [--json out.json]
 """
 
@@ -50,6 +53,8 @@ def child(scenario: str) -> None:
     while True:
         time.sleep(0.5)
         print(f"FRAMES {time.monotonic():.4f} {v.frames_rendered} {v.errors}", flush=True)
+        # the plan view's redraws and whether the far-target marker shows (web.planview, web.farfield)
+        print(f"GEO {v.controls.planview.updates} {int(bool(v.farfield.far))}", flush=True)
 
 
 def _cpu_seconds(pid: int) -> float:
@@ -57,6 +62,12 @@ def _cpu_seconds(pid: int) -> float:
         fields = fh.read().rsplit(")", 1)[1].split()
     ticks = os.sysconf("SC_CLK_TCK")
     return (int(fields[11]) + int(fields[12])) / ticks   # utime, stime
+
+
+def _rate(samples) -> float:
+    if len(samples) < 2 or samples[-1][0] == samples[0][0]:
+        return 0.0
+    return (samples[-1][1] - samples[0][1]) / (samples[-1][0] - samples[0][0])
 
 
 def main() -> None:
@@ -94,8 +105,13 @@ def main() -> None:
     if port is None:
         sys.exit("viewer_load: the viewer did not start")
 
+    geo: list[tuple[float, int, int]] = []
+
     def reader():
         for line in proc.stdout:
+            if line.startswith("GEO"):
+                _, n, far = line.split()
+                geo.append((time.monotonic(), int(n), int(far)))
             if line.startswith("FRAMES"):
                 _, t, n, e = line.split()
                 frames.append((float(t), int(n), int(e)))
@@ -137,6 +153,8 @@ def main() -> None:
         "client_batches_per_s": round((m1 - m0) / (t1 - t0), 2),
         "server_cpu_percent_of_one_core": round(100.0 * (c1 - c0) / (t1 - t0), 1),
         "frame_errors": window[-1][2],
+        "plan_view_redraws_per_s": round(_rate([g for g in geo if t0 <= g[0] <= t1] or geo[-2:]), 2),
+        "far_target_marker": bool(geo and geo[-1][2]),
         "browser_nice": args.browser_nice,
         "load_average_1min_after": round(os.getloadavg()[0], 2),
         "cpus": os.cpu_count(),

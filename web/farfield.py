@@ -9,7 +9,8 @@ so the marker lies exactly in the target's direction. Its label gives the target
 range, true bearing and elevation (and the apparent one with refraction) from
 ``tacan_core.sight``, and says when the target is below the horizon (the straight ray on
 the effective Earth dips under the sea); a target below the horizon has a marker of
-another colour. A target within the extent is drawn as before (the aircraft).
+another colour, with a post up through the sea (it lies under the surface). A target
+within the extent is drawn as before (the aircraft).
 
 The label is evaluated at the label's rate (``web.viewer.LABEL_HZ``), the marker's
 position every frame (from the frame's solution: no extra core call).
@@ -97,6 +98,10 @@ class FarField:
                                               subdivisions=2)
         self.sphere_below = scene_api.add_icosphere("/far_target/below", radius=MARKER_RADIUS_M,
                                                     color=BELOW_HORIZON_COLOR, subdivisions=2, visible=False)
+        # below the horizon the marker lies under the (translucent) sea: a violet post from it up
+        # through the surface shows where
+        self.post = scene_api.add_line_segments("/far_target/post", np.zeros((1, 2, 3)), BELOW_HORIZON_COLOR,
+                                                thickness=6.0, thickness_units="screen", visible=False)
         self.label = scene_api.add_label("/far_target/label", "far target",
                                          position=(0.0, 0.0, -1.3 * MARKER_RADIUS_M), anchor="bottom-left")
         self.target_node = target_node
@@ -121,7 +126,8 @@ class FarField:
             became_far = False
         if not far:
             return
-        self.node.position = marker_position(frame.solution)[0]
+        position = marker_position(frame.solution)[0]
+        self.node.position = position
         if label_due or became_far:
             self.sight = sight_of(config, frame.t, frame.solution)
             below = bool(np.asarray(self.sight.below_horizon).reshape(()))
@@ -129,6 +135,10 @@ class FarField:
                 self.below = below
                 self.sphere.visible = not below
                 self.sphere_below.visible = below
+                self.post.visible = below
+            if below:   # up to 2 marker radii above the sea at the ship (z down)
+                top = min(frame.heave - position[2], 0.0) - 2.0 * MARKER_RADIUS_M
+                self.post.points = np.array([[[0.0, 0.0, 0.0], [0.0, 0.0, top]]])
             text = far_label(self.sight, _refraction(config))
             if text != self.text:
                 self.text = text

@@ -82,10 +82,11 @@ def plan_paths(config, samples: int = PATH_SAMPLES) -> PlanPaths:
 
 
 def _nice_step(span: float, ticks: int = 4) -> float:
+    """The 1, 2 or 5 × 10^k step that gives about ``ticks`` intervals over ``span``."""
     raw = span / ticks
     k = 10.0 ** math.floor(math.log10(raw))
     for m in (1.0, 2.0, 5.0, 10.0):
-        if m * k >= raw:
+        if m * k >= raw * (1.0 - 1e-6):
             return m * k
     return 10.0 * k  # pragma: no cover
 
@@ -121,7 +122,7 @@ def render_svg(paths: PlanPaths, ship_now, target_now) -> str:
            f'width="100%" style="display:block;font-family:sans-serif">',
            f'<rect x="{left}" y="{top}" width="{w}" height="{h}" fill="#f4f7fb" stroke="#99a"/>']
     # grid and tick labels (km), both axes at one step
-    step = _nice_step(max(w, h) / scale)
+    step = _nice_step(max(w, h) / scale, 5)
     x0_km, x1_km = centre[0] - (w / 2) / scale, centre[0] + (w / 2) / scale
     y0_km, y1_km = centre[1] - (h / 2) / scale, centre[1] + (h / 2) / scale
     for v in np.arange(math.ceil(x0_km / step), math.floor(x1_km / step) + 1) * step:
