@@ -1,17 +1,35 @@
-"""numba kernels of the per-sample recurrences (servo loop, transmit inhibit).
+"""numba kernels of the per-sample recurrences (servo loop, transmit inhibit) and of the
+realisation stage.
 
 Imported on first use only (numba itself takes about half a second to import), compiled
 once and cached on disk next to this file (``cache=True``); :func:`warm_up` compiles or
 loads them without doing any work, so that a server pays it at start-up, not in its first
-request. The algorithms are described in ``servo.py`` and ``metrics.py``.
+request. The algorithms are described in ``servo.py``, ``metrics.py`` and
+``realisation.py``.
+
+The realisation kernel writes no formula of its own: it runs
+``realisation.realise_sample`` (the solver's closed forms of ``exact.py``, written once
+against a math namespace ``xp``) per sample, with ``xp = NUMBA``, a namespace that numba
+compiles to ``math`` calls. numba's cache knows only this file: a change to a function it
+compiles from another file is picked up through :data:`_COMPILED_SOURCES` (a digest of
+those files kept beside the cache; a different digest empties the kernel's cache).
 """
 
 from __future__ import annotations
 
+import collections
+import hashlib
+import inspect
 import math
+import os
 
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.core import imputils
+from numba.extending import (NativeValue, models, overload_attribute, overload_method,
+                             register_jitable, register_model, typeof_impl, unbox)
+
+from . import _xp, exact, realisation, solver
 
 _TWO_PI = 2.0 * math.pi
 
@@ -212,6 +230,169 @@ def column_peaks(x):
     return out
 
 
+# ------------------------------------------------------------------ the numba namespace
+class _Namespace:
+    """The math namespace ``xp`` of ``exact.py``'s functions inside numba kernels: the
+    same names as ``_xp.SCALAR`` (``math`` on floats), compiled."""
+
+
+NUMBA = _Namespace()
+
+
+class _NamespaceType(types.Type):
+    def __init__(self):
+        super().__init__(name="tacan_core.xp.numba")
+
+
+_NAMESPACE_TYPE = _NamespaceType()
+register_model(_NamespaceType)(models.OpaqueModel)
+
+
+@typeof_impl.register(_Namespace)
+def _typeof_namespace(val, c):
+    return _NAMESPACE_TYPE
+
+
+@imputils.lower_constant(_NamespaceType)
+def _namespace_constant(context, builder, ty, pyval):
+    return context.get_dummy_value()
+
+
+@unbox(_NamespaceType)
+def _unbox_namespace(typ, obj, c):
+    return NativeValue(c.context.get_dummy_value())
+
+
+def _method(name, fn, arity):
+    """``xp.<name>(...)`` inside numba: ``fn(...)``, inlined."""
+    if arity == 1:
+        def typer(self, a):
+            return lambda self, a: fn(a)
+    elif arity == 2:
+        def typer(self, a, b):
+            return lambda self, a, b: fn(a, b)
+    else:
+        def typer(self, a, b, c):
+            return lambda self, a, b, c: fn(a, b, c)
+    overload_method(_NamespaceType, name)(typer)
+
+
+#: Within [HYPOT_SMALL, HYPOT_LARGE] the larger of |a|, |b| can be squared without
+#: overflow or loss to underflow (2^±500).
+HYPOT_SMALL, HYPOT_LARGE = 2.0 ** -500, 2.0 ** 500
+
+
+@register_jitable
+def hypot(a, b):
+    """√(a² + b²) [same unit as a, b], within 2 ulp of ``math.hypot``.
+
+    libm's hypot (about 14 ns here, twice a sine) guards against overflow and underflow
+    that cannot happen in this range: there the plain square root is used (about 1 ns),
+    outside it (and for inf or NaN) ``math.hypot``. ``tests/test_realisation.py``
+    checks it against ``math.hypot``.
+    """
+    m = max(abs(a), abs(b))
+    if HYPOT_SMALL <= m <= HYPOT_LARGE:
+        return math.sqrt(a * a + b * b)
+    return math.hypot(a, b)
+
+
+for _name, _arity in (("sin", 1), ("cos", 1), ("sqrt", 1), ("atan2", 2)):
+    _method(_name, getattr(math, _name), _arity)
+_method("hypot", hypot, 2)
+_method("where", register_jitable(_xp._where_scalar), 3)
+_method("divisor", register_jitable(_xp._identity), 1)    # a zero range gives NaN, as numpy
+
+
+@overload_attribute(_NamespaceType, "pi")
+def _namespace_pi(self):
+    return lambda self: math.pi
+
+
+#: The functions the realisation kernel compiles from other files (each written once,
+#: for every namespace).
+_COMPILED = (
+    exact.attitude_trig, exact.attitude_elements, exact.ship_to_heading, exact.heading_to_geo,
+    exact.geo_to_heading, exact.gimbal_trig, exact.boresight_in_ship, exact.cross_axis_in_ship,
+    exact.angle_between, solver._add, solver._sub, solver.true_geometry, solver._realise,
+    solver.realised, realisation.twist_angle, realisation.realise_sample)
+for _fn in _COMPILED:
+    register_jitable(_fn)
+
+_COMPILED_SOURCES = sorted({inspect.getsourcefile(f) for f in _COMPILED} | {_xp.__file__})
+_Arm = collections.namedtuple("_Arm", "lever_arm")
+
+
+def _realise_run(lever_arm, pos, heading, roll, pitch, yaw, target, angles, err, twist, rng,
+                 bore, los, f_true):
+    """``realisation.realise_sample`` for each of the N samples: inputs (N, 3) and (N,),
+    outputs (N,) and (3, N)."""
+    arm = _Arm(lever_arm)
+    for k in range(heading.shape[0]):
+        e, tw, r, b, l, f = realisation.realise_sample(
+            NUMBA, arm, (pos[k, 0], pos[k, 1], pos[k, 2]), heading[k],
+            (roll[k], pitch[k], yaw[k]), (target[k, 0], target[k, 1], target[k, 2]),
+            angles[k, 0], angles[k, 1], angles[k, 2])
+        err[k] = e
+        twist[k] = tw
+        rng[k] = r
+        for i in range(3):
+            bore[i, k] = b[i]
+            los[i, k] = l[i]
+            f_true[i, k] = f[i]
+
+
+#: One signature, arrays of any layout ((N, 3) C arrays, (3, N) buffers seen as (N, 3)).
+_REALISE_SIGNATURE = (
+    "void(UniTuple(float64, 3), float64[:, :], float64[:], float64[:], float64[:], "
+    "float64[:], float64[:, :], float64[:, :], float64[:], float64[:], float64[:], "
+    "float64[:, :], float64[:, :], float64[:, :])")
+_realise_dispatcher = njit(cache=True, error_model="numpy")(_realise_run)
+_realise_ready = False
+
+
+def _sources_digest() -> str:
+    digest = hashlib.sha256()
+    for name in _COMPILED_SOURCES:
+        with open(name, "rb") as fh:
+            digest.update(fh.read())
+    return digest.hexdigest()
+
+
+def _check_compiled_sources(kernel) -> None:
+    """Empty ``kernel``'s on-disk cache when a file it compiles functions from has
+    changed since the cache was written (numba itself checks only this file)."""
+    path = kernel._cache.cache_path
+    if not path:
+        return
+    stamp = os.path.join(path, f"{kernel.__name__}.sources")
+    digest = _sources_digest()
+    try:
+        with open(stamp) as fh:
+            if fh.read() == digest:
+                return
+    except OSError:
+        pass
+    kernel._cache.flush()
+    try:
+        os.makedirs(path, exist_ok=True)
+        with open(stamp, "w") as fh:
+            fh.write(digest)
+    except OSError:
+        pass                                  # a read-only cache: compiled each process
+
+
+def realise_run(*args) -> None:
+    """Run the realisation kernel (compiled or loaded on the first call)."""
+    global _realise_ready
+    if not _realise_ready:
+        _check_compiled_sources(_realise_dispatcher)
+        _realise_dispatcher.compile(_REALISE_SIGNATURE)
+        _realise_dispatcher.disable_compile()
+        _realise_ready = True
+    _realise_dispatcher(*args)
+
+
 def warm_up() -> None:
     """Compile (or load from the cache) every kernel on a tiny input."""
     z3 = np.zeros(3)
@@ -233,3 +414,7 @@ def warm_up() -> None:
                              np.zeros((3, 2)).T)
     inhibit_run(np.zeros(2), np.zeros(2), 1.0, 0.5, 0.1, np.array([1.0, np.nan]),
                 np.zeros(2, dtype=np.bool_))
+    out = np.zeros((3, 1))
+    realise_run((0.0, 0.0, 0.0), np.zeros((1, 3)), *(np.zeros(1) for _ in range(4)),
+                np.ones((1, 3)), np.zeros((1, 3)), np.zeros(1), np.zeros(1), np.zeros(1),
+                out, out.copy(), out.copy())

@@ -20,11 +20,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import exact
-from ._xp import ARRAY
 from .geometry import Mast, ShipState
-from .solver import CHUNK_SAMPLES, realise_angles, true_geometry
+from .solver import realised, true_geometry
 
-__all__ = ["Realisation", "realise", "twist_angle"]
+__all__ = ["Realisation", "realise", "realise_sample", "twist_angle"]
 
 
 @dataclass(frozen=True)
@@ -78,20 +77,31 @@ def twist_angle(xp, boresight, cross_axis, los, rng):
     return xp.atan2(across, along)
 
 
-def _realise_chunk(mast, h, heading, att, target, angles):
-    trig = exact.attitude_trig(ARRAY, *att)
-    t1 = exact.attitude_elements(trig)
-    ck, sk, r_true, los_true = true_geometry(ARRAY, mast, h, heading, t1, target)
-    rng = np.hypot(np.hypot(los_true[0], los_true[1]), los_true[2])
-    alpha, gamma, beta = angles
-    raw = realise_angles(ARRAY, h, ck, sk, t1, r_true, los_true, rng, alpha, gamma, beta,
-                         cross_axis=True)
-    twist = twist_angle(ARRAY, raw["boresight_heading"], raw["cross_axis_heading"], los_true, rng)
-    return raw, twist, rng
+def realise_sample(xp, mast, h, heading, att, target, alpha, gamma, beta):
+    """The realisation of one sample (or of arrays, with ``xp = ARRAY``), composed of the
+    solver's own functions.
+
+    ``mast`` is anything with a ``lever_arm`` (3-tuple, ship axes [m]); ``h``, ``target``
+    3-tuples [m, NED], ``heading`` K and ``att`` (φ, θ, ψ) [rad] of the true ship; α, γ, β
+    the achieved gimbal angles [rad]. Returns ``(pointing_error, twist_error, range,
+    boresight, line_of_sight, true_platform_centre)`` (vectors as 3-tuples, NED).
+    :func:`realise` runs it per sample in the numba kernel ``_kernels.realise_run``.
+    """
+    t1 = exact.attitude_elements(exact.attitude_trig(xp, att[0], att[1], att[2]))
+    ck, sk, r_true, los_true = true_geometry(xp, mast, h, heading, t1, target)
+    rng = xp.hypot(xp.hypot(los_true[0], los_true[1]), los_true[2])
+    trig = exact.gimbal_trig(xp, alpha, gamma, beta)
+    error, f_true, b_head, bore, los = realised(xp, h, ck, sk, t1, r_true, los_true, rng,
+                                                alpha, gamma, beta, trig)
+    cross = exact.ship_to_heading(t1, exact.cross_axis_in_ship(xp, alpha, gamma, trig))
+    return error, twist_angle(xp, b_head, cross, los_true, rng), rng, bore, los, f_true
 
 
 def realise(mast: Mast, ship: ShipState, target: np.ndarray, angles: np.ndarray) -> Realisation:
     """Measure achieved angles on the true ship.
+
+    One pass of a numba kernel over the samples (:func:`realise_sample` per sample: no
+    (N,)-sized temporaries); ``tacan_core.servo.warm_up`` compiles it.
 
     Parameters
     ----------
@@ -106,24 +116,20 @@ def realise(mast: Mast, ship: ShipState, target: np.ndarray, angles: np.ndarray)
     -------
     Realisation
     """
+    from ._kernels import realise_run
+
     n = angles.shape[0]
-    pos = np.asarray(ship.position, dtype=float)
-    tgt = np.asarray(target, dtype=float)
-    cols = [np.asarray(getattr(ship, a), dtype=float) for a in ("heading", "roll", "pitch", "yaw")]
     err, twist, rng = np.empty(n), np.empty(n), np.empty(n)
     # (3, N) buffers, written a component at a time; returned as (N, 3) views
     bore, los, f_true = np.empty((3, n)), np.empty((3, n)), np.empty((3, n))
-    with np.errstate(invalid="ignore", divide="ignore"):
-        for start in range(0, n, CHUNK_SAMPLES):
-            sl = slice(start, start + CHUNK_SAMPLES)
-            raw, tw, rg = _realise_chunk(
-                mast, tuple(pos[sl, i] for i in range(3)), cols[0][sl],
-                tuple(c[sl] for c in cols[1:]), tuple(tgt[sl, i] for i in range(3)),
-                tuple(angles[sl, i] for i in range(3)))
-            err[sl], twist[sl], rng[sl] = raw["pointing_error"], tw, rg
-            for dst, key in ((bore, "boresight"), (los, "line_of_sight"), (f_true, "f_true")):
-                for i in range(3):
-                    dst[i, sl] = raw[key][i]
+    realise_run(tuple(float(v) for v in mast.lever_arm), _full(ship.position, (n, 3)),
+                *(_full(getattr(ship, a), (n,)) for a in ("heading", "roll", "pitch", "yaw")),
+                _full(target, (n, 3)), _full(angles, (n, 3)), err, twist, rng, bore, los, f_true)
     return Realisation(pointing_error=err, twist_error=twist, boresight=bore.T,
                        line_of_sight=los.T, true_platform_centre=f_true.T, range=rng)
 
+
+def _full(x, shape) -> np.ndarray:
+    """``x`` as a float array of ``shape`` (itself when it is one already, any layout)."""
+    a = np.asarray(x, dtype=float)
+    return a if a.shape == shape and a.flags.writeable else np.array(np.broadcast_to(a, shape))

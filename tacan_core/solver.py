@@ -21,7 +21,7 @@ from .geometry import Mast, ShipState, as_float_array, as_vector_array
 
 __all__ = ["MODELS", "MIN_RANGE_M", "Solution", "SolutionFlags", "solve", "gimbal_angles_only",
            "boresight_of", "pointing_error_of", "Command", "command", "true_geometry",
-           "realise_angles"]
+           "realise_angles", "realised"]
 
 #: The models ``solve`` knows: the consistent one and the paper's printed one.
 MODELS = ("exact", "paper")
@@ -163,7 +163,13 @@ def _evaluate(xp, mast, h, heading, att, target, h_cmd, heading_cmd, lever_arm, 
         dist_cmd = np.sqrt(sum((t - f) ** 2 for t, f in zip(target, f_cmd)))
         alpha, gamma, beta = paper.gimbal_angles(azimuth, elevation, roll, pitch, yaw)
         lock = np.cos(gamma) < exact.GIMBAL_LOCK_COS
-    rng = xp.hypot(xp.hypot(los_true[0], los_true[1]), los_true[2])
+    if not realise and model == "exact" and los_cmd is los_true:
+        # The command alone needs the true range only for the range check, and here the
+        # command's line of sight is the true one: its length, computed the same way
+        # (command_angles: hypot(hypot(x, y), z)), is the same number.
+        rng = dist_cmd
+    else:
+        rng = xp.hypot(xp.hypot(los_true[0], los_true[1]), los_true[2])
     if not realise:
         return dict(azimuth=azimuth, elevation=elevation, alpha=alpha, gamma=gamma, beta=beta,
                     f_cmd=f_cmd, range=rng, dist_cmd=dist_cmd, zenith=zenith, gimbal_lock=lock)
@@ -178,8 +184,7 @@ def _without(d, key):
     return d
 
 
-def realise_angles(xp, h, ck, sk, t1, r_true, los_true, rng, alpha, gamma, beta,
-                   cross_axis=False):
+def realise_angles(xp, h, ck, sk, t1, r_true, los_true, rng, alpha, gamma, beta):
     """Put gimbal angles on the true ship and measure them against the true line of sight.
 
     ``h``, ``ck``, ``sk``, ``t1``, ``r_true``, ``los_true`` are the true position, cos and
@@ -187,23 +192,25 @@ def realise_angles(xp, h, ck, sk, t1, r_true, los_true, rng, alpha, gamma, beta,
     heading axes (:func:`true_geometry`), ``rng`` the length of ``los_true``. Returns a
     dict: ``pointing_error`` [rad], ``f_true`` (the true platform centre [m, NED]),
     ``boresight`` (unit, NED), ``line_of_sight`` (unit, NED) and ``boresight_heading``
-    (the boresight in heading axes); with ``cross_axis`` also ``cross_axis_heading`` (the
-    antenna's y axis in heading axes).
+    (the boresight in heading axes): :func:`realised` by name.
     """
-    trig = exact.gimbal_trig(xp, alpha, gamma, beta)
+    error, f_true, b_head, bore, los = realised(
+        xp, h, ck, sk, t1, r_true, los_true, rng, alpha, gamma, beta,
+        exact.gimbal_trig(xp, alpha, gamma, beta))
+    return dict(pointing_error=error, f_true=f_true, boresight_heading=b_head, boresight=bore,
+                line_of_sight=los)
+
+
+def realised(xp, h, ck, sk, t1, r_true, los_true, rng, alpha, gamma, beta, trig):
+    """:func:`realise_angles` as a tuple ``(pointing_error, f_true, boresight_heading,
+    boresight, line_of_sight)``, given ``trig`` = :func:`exact.gimbal_trig` of α, γ, β:
+    the form that compiles with numba (the realisation stage's per-sample kernel)."""
     b_head, error = _realise(xp, t1, los_true, alpha, gamma, beta, trig)
     f_true = _add(h, exact.heading_to_geo(ck, sk, r_true))
     los_geo = exact.heading_to_geo(ck, sk, los_true)
-    extra = {}
-    if cross_axis:
-        extra["cross_axis_heading"] = exact.ship_to_heading(
-            t1, exact.cross_axis_in_ship(xp, alpha, gamma, trig))
-    return dict(
-        **extra, pointing_error=error, f_true=f_true, boresight_heading=b_head,
-        boresight=exact.heading_to_geo(ck, sk, b_head),
-        line_of_sight=(los_geo[0] / rng, los_geo[1] / rng, los_geo[2] / rng)
-        if xp is ARRAY or rng > 0 else los_geo,
-    )
+    d = xp.divisor(rng)
+    return (error, f_true, b_head, exact.heading_to_geo(ck, sk, b_head),
+            (los_geo[0] / d, los_geo[1] / d, los_geo[2] / d))
 
 
 def _check_range(raw, shape):

@@ -55,3 +55,107 @@ def test_bad_input_names_the_field():
         boresight_of(ship, [0.0, 0.1], 0.0, [0.0, 0.1, 0.2])
     with pytest.raises(InputError, match="^ship: expected a ShipState"):
         boresight_of((0, 0, 0), 0.0, 0.0, 0.0)
+
+
+# ------------------------------------------------------------------ the realisation stage
+def _matrix_oracle(mast, ship, target, angles):
+    """The realisation by 3x3 matrix products of frames.py (an independent formulation
+    of the closed forms the numba kernel runs): boresight, true platform centre, line of
+    sight, range, pointing error, and the twist by quaternion projection (scipy)."""
+    from scipy.spatial.transform import Rotation
+
+    t1 = frames.attitude_matrix(ship.roll, ship.pitch, ship.yaw)      # ship <- heading
+    to_ship = t1 @ frames.rz(ship.heading)                             # ship <- NED
+    m = frames.gimbal_matrix(*angles.T) @ to_ship                      # rows: antenna axes, NED
+    f_true = ship.position + np.einsum("nji,j->ni", to_ship, np.asarray(mast.lever_arm))
+    los = target - f_true
+    rng = np.linalg.norm(los, axis=1)
+    unit = los / rng[:, None]
+    bore = m[:, 0]
+    err = np.arctan2(np.linalg.norm(np.cross(bore, unit), axis=1), np.sum(bore * unit, axis=1))
+    # ideal antenna frame: x on the line of sight, y horizontal (z down x l), z = x × y
+    y_d = np.stack([-unit[:, 1], unit[:, 0], np.zeros(len(unit))], axis=1)
+    y_d /= np.linalg.norm(y_d, axis=1)[:, None]
+    ideal = np.stack([unit, y_d, np.cross(unit, y_d)], axis=2)       # columns: axes
+    q = Rotation.from_matrix(np.transpose(m, (0, 2, 1)) @ np.transpose(ideal, (0, 2, 1))).as_quat()
+    twist = 2 * np.arctan2(np.sum(q[:, :3] * unit, axis=1), q[:, 3])
+    twist = np.remainder(twist + np.pi, 2 * np.pi) - np.pi
+    return err, twist, rng, bore, unit, f_true
+
+
+def test_realise_matches_matrix_products_and_swing_twist():
+    from tacan_core.realisation import realise
+
+    gen = np.random.default_rng(7)
+    n = 400
+    ship = ShipState(gen.uniform(-50, 50, (n, 3)), gen.uniform(-np.pi, np.pi, n),
+                     gen.uniform(-0.5, 0.5, n), gen.uniform(-0.3, 0.3, n), gen.uniform(-0.2, 0.2, n))
+    target = gen.uniform(-2e4, 2e4, (n, 3)) * [1, 1, 0.2] + [0, 0, -3e3]
+    sol = solve(MAST, ship, target)
+    angles = np.stack([sol.alpha, sol.gamma, sol.beta], axis=1) + gen.normal(0, 0.05, (n, 3))
+    got = realise(MAST, ship, target, angles)
+    err, twist, rng, bore, unit, f_true = _matrix_oracle(MAST, ship, target, angles)
+    assert err.max() > 0.05 and np.abs(twist).max() > 0.05          # not a trivial case
+    np.testing.assert_allclose(got.pointing_error, err, rtol=1e-10, atol=1e-14)
+    np.testing.assert_allclose(got.twist_error, twist, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(got.range, rng, rtol=1e-14)
+    np.testing.assert_allclose(got.boresight, bore, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(got.line_of_sight, unit, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(got.true_platform_centre, f_true, rtol=1e-14, atol=1e-12)
+    # solve measures its own command the same way (numpy evaluation of the same functions)
+    at_command = realise(MAST, ship, target, np.stack([sol.alpha, sol.gamma, sol.beta], axis=1))
+    np.testing.assert_allclose(at_command.pointing_error, sol.pointing_error, rtol=1e-9, atol=1e-15)
+    np.testing.assert_allclose(at_command.range, sol.range, rtol=1e-15)
+    # any memory layout of the inputs: the same numbers
+    f_order = realise(MAST, ship, np.asfortranarray(target), np.asfortranarray(angles))
+    np.testing.assert_array_equal(f_order.pointing_error, got.pointing_error)
+    np.testing.assert_array_equal(f_order.twist_error, got.twist_error)
+
+
+def test_numba_hypot_is_libm_hypot_within_two_ulp():
+    """The realisation kernel's hypot (a square root where nothing can overflow or
+    underflow, math.hypot elsewhere) against math.hypot, over 600 decades and the
+    special values."""
+    from numba import njit
+
+    from tacan_core import _kernels
+
+    hyp = njit(lambda a, b: _kernels.hypot(a, b))
+    gen = np.random.default_rng(3)
+    a = gen.normal(size=4000) * 10.0 ** gen.uniform(-300, 300, 4000)
+    b = gen.normal(size=4000) * 10.0 ** gen.uniform(-300, 300, 4000)
+    b[:2000] = a[:2000] * 10.0 ** gen.uniform(-3, 3, 2000)              # comparable sizes
+    for x, y in zip(a, b):
+        want = math.hypot(x, y)
+        assert abs(hyp(x, y) - want) <= 2 * math.ulp(want), (x, y)
+    for x, y in ((0.0, 0.0), (-0.0, 3.0), (math.inf, math.nan), (math.nan, 1.0),
+                 (-math.inf, 2.0), (1e308, 1e308), (5e-324, 5e-324), (3.0, -4.0)):
+        want, got = math.hypot(x, y), hyp(x, y)
+        assert got == want or (math.isnan(got) and math.isnan(want)), (x, y, got)
+
+
+def test_a_changed_source_file_empties_the_realisation_kernel_cache(monkeypatch, tmp_path):
+    """numba's cache checks only the kernel's own file; the functions the realisation
+    kernel compiles live elsewhere, so their files' digest is kept beside the cache and a
+    different one flushes it."""
+    from tacan_core import _kernels
+
+    flushed = []
+
+    class FakeCache:
+        cache_path = str(tmp_path)
+
+        def flush(self):
+            flushed.append(True)
+
+    class FakeKernel:
+        __name__ = "kernel"
+        _cache = FakeCache()
+
+    stamp = tmp_path / "kernel.sources"
+    stamp.write_text(_kernels._sources_digest())
+    _kernels._check_compiled_sources(FakeKernel())
+    assert flushed == []                                      # the same sources: kept
+    monkeypatch.setattr(_kernels, "_sources_digest", lambda: "another digest")
+    _kernels._check_compiled_sources(FakeKernel())
+    assert flushed == [True] and stamp.read_text() == "another digest"
