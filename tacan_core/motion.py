@@ -60,8 +60,13 @@ class Harmonic:
 
     def __call__(self, t):
         """The value at time(s) ``t`` [s]; same shape as ``t``."""
-        return self.amplitude * np.sin(2.0 * math.pi / self.period * np.asarray(t, float)
-                                       + self.phase)
+        x = np.multiply(2.0 * math.pi / self.period, np.asarray(t, float))
+        if np.ndim(x) == 0:
+            return self.amplitude * np.sin(x + self.phase)
+        x += self.phase                       # in place: one (N,) array, not three
+        np.sin(x, out=x)
+        x *= self.amplitude
+        return x
 
 
 _DOF = ("roll", "pitch", "yaw", "heave", "sway", "surge")
@@ -149,14 +154,23 @@ class ShipTrack:
         """``(position, heading)`` of the heading frame at time(s) ``t``:
         shapes ``t.shape + (3,)`` and ``t.shape``."""
         t = np.asarray(t, dtype=float)
-        half = 0.5 * self.turn_rate * t
-        # Arc length v t along a circle, written so that turn_rate -> 0 is exact:
-        # chord = v t sinc(r t / 2), at the mean heading K0 + r t / 2.
-        chord = self.speed * t * np.sinc(half / math.pi)
-        mean = self.heading + half
-        x0, y0, z0 = self.position
-        pos = np.stack([x0 + chord * np.cos(mean), y0 + chord * np.sin(mean),
-                        np.full_like(t, z0)], axis=-1)
+        if self.turn_rate == 0.0:
+            # a straight line: the same numbers as below (sinc(0) = 1 exactly), without
+            # evaluating them per sample
+            chord = self.speed * t
+            c, s = np.cos(self.heading), np.sin(self.heading)
+        else:
+            half = 0.5 * self.turn_rate * t
+            # Arc length v t along a circle, written so that turn_rate -> 0 is exact:
+            # chord = v t sinc(r t / 2), at the mean heading K0 + r t / 2.
+            chord = self.speed * t * np.sinc(half / math.pi)
+            mean = self.heading + half
+            c, s = np.cos(mean), np.sin(mean)
+        pos = np.empty(t.shape + (3,))
+        for i, (origin, direction) in enumerate(zip(self.position, (c, s))):
+            np.multiply(chord, direction, out=pos[..., i])       # a column at a time
+            pos[..., i] += origin
+        pos[..., 2] = self.position[2]
         return pos, self.heading_at(t)
 
     def heading_at(self, t):
@@ -188,15 +202,22 @@ class Target:
 
     def at(self, t):
         """A at time(s) ``t`` [m, NED]; shape ``t.shape + (3,)``."""
-        t = np.asarray(t, dtype=float)[..., None]
-        return np.asarray(self.position) + np.asarray(self.velocity) * t
+        t = np.asarray(t, dtype=float)
+        out = np.empty(t.shape + (3,))
+        for i in range(3):                    # a column at a time: no (N, 3) temporary
+            np.multiply(self.velocity[i], t, out=out[..., i])
+            out[..., i] += self.position[i]
+        return out
 
 
 def _with_waves(pos, heading, motion, t) -> ShipState:
     """h = track point + Rz(K)ᵀ (surge, sway, heave); φ, θ, ψ from the motion."""
     surge, sway, heave = motion.translation(t)
     ck, sk = np.cos(heading), np.sin(heading)
-    pos = pos + np.stack([ck * surge - sk * sway, sk * surge + ck * sway, heave], axis=-1)
+    pos = np.array(pos, dtype=float)          # a column at a time, in place
+    pos[..., 0] += ck * surge - sk * sway
+    pos[..., 1] += sk * surge + ck * sway
+    pos[..., 2] += heave
     roll, pitch, yaw = motion.attitude(t)
     return ShipState(position=pos, heading=heading, roll=roll, pitch=pitch, yaw=yaw)
 

@@ -164,7 +164,8 @@ def sense(sensor: Sensor, attitude_at, t: np.ndarray, k: np.ndarray, ship: ShipS
     noise = _noise(sensor, j, new, slot, state)
     att = [v + b for v, b in zip(true[:3], sensor.bias)]
     if noise is not None:
-        att = [a + noise[:, i] for i, a in enumerate(att)]
+        for i, a in enumerate(att):
+            a += noise[:, i]                  # in place: (v + b) + n, as before
     return ShipState(position=ship.position, heading=true[3] + sensor.heading_error,
                      roll=att[0], pitch=att[1], yaw=att[2])
 
@@ -177,7 +178,9 @@ def _noise(sensor: Sensor, j: np.ndarray, new: np.ndarray, slot, state: SensorSt
     carried = j[0] == state.last_update
     fresh = new.copy()
     fresh[0] = not carried
-    draws = state.rng.standard_normal((int(np.count_nonzero(fresh)), 3)) * sensor._noise
+    draws = state.rng.standard_normal((int(np.count_nonzero(fresh)), 3))
+    for i in range(3):                        # × σ per axis, a column at a time, in place
+        draws[:, i] *= sensor._noise[i]
     if slot is None and not carried:
         out = draws
     else:

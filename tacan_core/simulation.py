@@ -267,7 +267,7 @@ class _Chain:
         ship = _ship_slice(ship_all, sl) if pre else ship_all
         target_t = target_all[sl]
         crate, cacc = command_stage.commanded_rates(self.history, commanded, self.dt)
-        self.history = np.concatenate([self.history, commanded])[-2:]
+        self.history = np.concatenate([self.history, commanded[-2:]])[-2:]
         servo_out = None
         if self.servo is not None:                                                  # servo
             servo_out = servo_stage.run(self.servo, commanded, self.dt, self.servo_state,
