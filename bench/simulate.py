@@ -120,7 +120,7 @@ def main() -> int:
             SERVO, res.commanded, 1 / RATE_HZ, core.servo.start(SERVO, res.commanded[0],
                                                                 res.commanded[1], 0.01)),
             args.repeat)),
-        ("  realisation stage", best(lambda: core.realisation.realise(
+        ("  realisation stage (numba)", best(lambda: core.realisation.realise(
             SC.mast, ship, target, res.achieved), args.repeat)),
     ]
     width = max(len(r[0]) for r in rows)
@@ -129,7 +129,8 @@ def main() -> int:
     ratio = rows[1][1] / rows[0][1]
     pairwise = sorted(c / s_ for c, s_ in zip(pair["chain"], pair["solve"]))
     print(f"\nchain / solve = {ratio:.2f} (best of each; goal <= 2), pairwise median "
-          f"{pairwise[len(pairwise) // 2]:.2f}; chain = {rows[1][1]:.3f} s (goal < 1 s)")
+          f"{pairwise[len(pairwise) // 2]:.2f} (min {pairwise[0]:.2f}, max {pairwise[-1]:.2f} "
+          f"over {len(pairwise)} pairs); chain = {rows[1][1]:.3f} s (goal < 1 s)")
     s = res.summary
     print(f"run: max {math.degrees(s.max_pointing_error):.4f} deg, p99 "
           f"{math.degrees(s.p99_pointing_error):.4f} deg, availability {s.availability:.4f}")

@@ -22,6 +22,7 @@ import hashlib
 import inspect
 import math
 import os
+import threading
 
 import numpy as np
 from numba import njit, types
@@ -264,7 +265,7 @@ def _unbox_namespace(typ, obj, c):
 
 
 def _method(name, fn, arity):
-    """``xp.<name>(...)`` inside numba: ``fn(...)``, inlined."""
+    """``xp.<name>(...)`` inside numba: ``fn(...)``."""
     if arity == 1:
         def typer(self, a):
             return lambda self, a: fn(a)
@@ -349,6 +350,7 @@ _REALISE_SIGNATURE = (
     "float64[:, :], float64[:, :], float64[:, :])")
 _realise_dispatcher = njit(cache=True, error_model="numpy")(_realise_run)
 _realise_ready = False
+_realise_lock = threading.Lock()
 
 
 def _sources_digest() -> str:
@@ -386,10 +388,12 @@ def realise_run(*args) -> None:
     """Run the realisation kernel (compiled or loaded on the first call)."""
     global _realise_ready
     if not _realise_ready:
-        _check_compiled_sources(_realise_dispatcher)
-        _realise_dispatcher.compile(_REALISE_SIGNATURE)
-        _realise_dispatcher.disable_compile()
-        _realise_ready = True
+        with _realise_lock:                   # the first calls may come from several threads
+            if not _realise_ready:
+                _check_compiled_sources(_realise_dispatcher)
+                _realise_dispatcher.compile(_REALISE_SIGNATURE)
+                _realise_dispatcher.disable_compile()
+                _realise_ready = True
     _realise_dispatcher(*args)
 
 

@@ -2,11 +2,18 @@
 the *true* line of sight.
 
 For each sample the achieved α, γ, β are put on the true attitude and heading
-(``solver.realise_angles``, the same functions ``solve`` measures its own command with),
+(``solver.realised``, the same functions ``solve`` measures its own command with),
 giving the pointing error (angle between the realised boresight and the true line of
 sight from the true platform centre) and the twist error: the rotation of the antenna
 about its boresight away from the ideal antenna frame, defined in docs/conventions.md
 ("Twist error").
+
+:func:`realise_sample` composes those functions once; :func:`realise` runs it in one
+numba pass over the samples (``_kernels.realise_run``, the functions compiled with the
+numba math namespace: no (N,)-sized temporaries), where ``solve`` evaluates the same
+functions with numpy. The two agree to rounding (a few ulp: the kernel's ``hypot`` is a
+square root where nothing can overflow); ``tests/test_realisation.py`` checks the
+kernel against 3x3 matrix products and scipy's swing-twist decomposition.
 
 What it cannot do: the antenna is a rigid frame at the platform centre (no structural
 bending of the mast or the gimbal, no encoder or alignment errors between the gimbal

@@ -117,8 +117,8 @@ def _realise(xp, t1, los_true, alpha, gamma, beta, trig=None):
     """The realisation step on components: the boresight that α, γ, β give on the true
     ship, in heading axes, ``T1ᵀ T(α, γ, β)ᵀ e_x`` (eqs. 10, 12), and its angle [rad] to
     the true line of sight ``los_true`` (heading axes). The one place this step is
-    written: :func:`solve`, :func:`realise_angles` (the realisation stage), :func:`boresight_of`
-    and :func:`pointing_error_of` call it."""
+    written: :func:`solve`, :func:`realised` (the realisation stage, compiled by numba),
+    :func:`boresight_of` and :func:`pointing_error_of` call it."""
     b_head = exact.ship_to_heading(t1, exact.boresight_in_ship(xp, alpha, gamma, beta, trig))
     return b_head, exact.angle_between(xp, b_head, los_true)
 
