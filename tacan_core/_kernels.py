@@ -219,15 +219,33 @@ def backward_differences(history, c, dt, rate, acc):
 
 @njit(cache=True)
 def column_peaks(x):
-    """max |x[:, j]| for each column j of a 2-D array, in one pass."""
+    """max |x[:, j]| for each column j of a 2-D array, in one pass (four running maxima
+    per column, so that the comparisons do not wait on each other; NaN is skipped)."""
     out = np.zeros(x.shape[1])
+    n = x.shape[0]
     for j in range(x.shape[1]):
-        m = 0.0
-        for k in range(x.shape[0]):
+        m0 = m1 = m2 = m3 = 0.0
+        k = 0
+        while k + 4 <= n:
+            v0 = abs(x[k, j])
+            v1 = abs(x[k + 1, j])
+            v2 = abs(x[k + 2, j])
+            v3 = abs(x[k + 3, j])
+            if v0 > m0:
+                m0 = v0
+            if v1 > m1:
+                m1 = v1
+            if v2 > m2:
+                m2 = v2
+            if v3 > m3:
+                m3 = v3
+            k += 4
+        while k < n:
             v = abs(x[k, j])
-            if v > m:
-                m = v
-        out[j] = m
+            if v > m0:
+                m0 = v
+            k += 1
+        out[j] = max(max(m0, m1), max(m2, m3))
     return out
 
 

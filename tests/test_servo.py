@@ -32,6 +32,18 @@ def test_transition_matrix_is_scipy_expm():
                                    scipy.linalg.expm(f * hh)[:2], rtol=1e-12, atol=1e-11)
 
 
+@pytest.mark.parametrize("n", [0, 1, 3, 4, 5, 8, 1001])
+def test_column_peaks_are_numpy_abs_max(n):
+    """The summary's one-pass peaks (four running maxima a column) against numpy, for
+    every memory layout the chain passes and lengths around the unrolling."""
+    from tacan_core._kernels import column_peaks
+
+    gen = np.random.default_rng(n)
+    for x in (gen.normal(size=(n, 3)), gen.normal(size=(3, n)).T, gen.normal(size=(n, 4))[:, 1:]):
+        want = np.abs(x).max(axis=0) if n else np.zeros(3)
+        np.testing.assert_array_equal(column_peaks(x), want)
+
+
 def test_cross_axis_is_row_1_of_the_gimbal_matrix():
     rng = np.random.default_rng(0)
     a, g, b = rng.uniform(-3, 3, (3, 50))
