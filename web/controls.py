@@ -23,6 +23,7 @@ import tacan_core as core
 from . import access
 from .controls_geo import GeoControls
 from .geo import slider_track, vector_target
+from .controls_sea import SeaControls
 from .model import Config, ViewerState
 
 DEG = 180.0 / math.pi
@@ -96,6 +97,7 @@ class Controls:
                 amp = gui.add_slider(f"{label} amplitude [{unit}]", 0.0, amax, astep, 0.0)
                 per = gui.add_slider(f"{label} period [s]", 1.0, 30.0, 0.1, DEFAULT_PERIOD)
                 self.waves[field] = (amp, per, scale)
+        self.sea = SeaControls(gui, self)   # the irregular sea's folder (web/controls_sea.py)
         with gui.add_folder("Target", expand_by_default=False):
             self.target_pos = gui.add_vector3("Position N,E,D [m]", (0.0, 0.0, 0.0), step=1.0)
             self.target_vel = gui.add_vector3("Velocity N,E,D [m/s]", (0.0, 0.0, 0.0), step=0.5)
@@ -103,6 +105,7 @@ class Controls:
 
         self.sync_from_config(cfg)
         self._wire(on_camera)
+        self.sea.wire_shared()
         if readonly:
             for handle, _check, shared in self.validators():
                 if shared:
@@ -121,6 +124,7 @@ class Controls:
         sliders += [h for amp, per, _ in self.waves.values() for h in (amp, per)]
         out += [(h, a.slider_range(h), True) for h in sliders]
         out += [(b, a.button_press, False) for b in (self.cam_follow, self.cam_gimbal, self.cam_top, self.cam_free)]
+        out += self.sea.validators()
         return self.geo.guard(out)
 
     # --- state -> widgets -----------------------------------------------------------
@@ -155,6 +159,7 @@ class Controls:
             self.target_pos.value = tuple(float(x) for x in np.asarray(target.position, float).reshape(3))
             self.target_vel.value = tuple(float(x) for x in np.asarray(target.velocity, float).reshape(3))
             self.geo.apply(cfg)
+            self.sea.sync_from_config(cfg)
         finally:
             self._sync.on = False
 

@@ -30,6 +30,7 @@ from .geo import TargetHeading, rest_height
 from .model import DEFAULT_SCENARIO, Frame, ViewerState, evaluate
 from .plots import Plots, readout_markdown, target_label
 from .scene import Scene
+from .sea import SeaSurface
 
 log = logging.getLogger(__name__)
 
@@ -95,6 +96,7 @@ class Viewer:
         cfg = self.state.config
         self._render_lock = threading.RLock()
         self.scene = Scene(self.server, cfg.mast, _rest_height(cfg))
+        self.sea_surface = SeaSurface(self.server, self.scene)   # the irregular sea's wave field (web/sea.py)
         self.cameras = CameraRig(self.server)
         self.controls = Controls(self.server, self.state, on_camera=self.cameras.request, readonly=self.readonly)
         for handle, check, shared in self.controls.validators():
@@ -198,6 +200,7 @@ class Viewer:
                 heading = self.target_heading(cfg, frame.t, due["label"]) if cfg.geodetic else _target_heading(cfg)
                 self.scene.apply(frame.poses, frame.heave, label=label, target_heading=heading)
                 self.farfield.apply(frame, cfg, label_due=due["label"])
+                self.sea_surface.update(cfg, frame)
                 self.cameras.update(frame.poses, sea_z=frame.heave)
                 if due["readout"]:
                     self.controls.readout.content = readout_markdown(frame, cfg)
