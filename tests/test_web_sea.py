@@ -66,6 +66,25 @@ def test_grid_is_graded_symmetric_and_on_the_lattice():
         sea.grid_offsets(5.0, 12.0)
 
 
+def test_the_open_sea_closes_on_the_mesh_edge():
+    """Grid cells and far triangles tile the whole far square once: no gap, no overlap."""
+    off = sea.grid_offsets()
+    n = off.size
+    X, Y = np.meshgrid(off, off, indexing="ij")
+    xy = np.concatenate([np.stack([X.ravel(), Y.ravel()], -1),
+                         [(-sea.FAR_M, -sea.FAR_M), (-sea.FAR_M, sea.FAR_M), (sea.FAR_M, sea.FAR_M),
+                          (sea.FAR_M, -sea.FAR_M)]])
+    faces = np.concatenate([sea.grid_faces(n), sea.far_faces(n, n * n)])
+    p = xy[faces]
+    cross = (p[:, 1, 0] - p[:, 0, 0]) * (p[:, 2, 1] - p[:, 0, 1]) - (p[:, 1, 1] - p[:, 0, 1]) * (p[:, 2, 0] - p[:, 0, 0])
+    assert np.all(np.abs(cross) > 0)                       # no degenerate triangle
+    area = np.sum(np.abs(cross)) / 2
+    assert area == pytest.approx((2 * sea.FAR_M) ** 2, rel=1e-12)
+    # every boundary edge of the grid is shared by exactly one far triangle
+    loop = sea.boundary_loop(n)
+    assert loop.size == 4 * (n - 1) and len(set(loop.tolist())) == loop.size
+
+
 def test_mesh_heights_are_the_wave_field_at_the_vertices(fresh):
     v = fresh
     v.set_time(41.3)
@@ -76,7 +95,7 @@ def test_mesh_heights_are_the_wave_field_at_the_vertices(fresh):
         assert s.t == frame.t == 41.3
         x, y = s.vertex_positions()
         heights = s.heights.copy()
-        vertices = np.asarray(s.mesh.vertices, float).copy()
+        vertices = np.asarray(s.mesh.vertices, float)[: s.points ** 2].copy()
         group = np.asarray(s.group.position, float).copy()
     X, Y = np.meshgrid(x, y, indexing="ij")
     expected = direct_field(cfg.motion, cfg.track, X, Y, frame.t)

@@ -18,7 +18,7 @@ What it cannot do: between vertices the surface is linear (flat triangles), so w
 shorter than two cells (10 m near the ship, 40 m farther out) are aliased and crests in
 between are cut
 (``bench/viewer_sea.py`` gives the RMS of the difference against the full field); the
-sea beyond the mesh is flat at z = 0; on a turning track the field is the straight
+sea beyond the mesh is flat at z = 0 (triangles from the mesh's edge out to 12 km); on a turning track the field is the straight
 track's (as in ``tacan_core.waves``: the relative wave heading is fixed), and a geodetic
 track gets the schematic plane.
 """
@@ -77,6 +77,29 @@ def grid_offsets(fine_m: float = FINE_SPACING_M, coarse_m: float = COARSE_SPACIN
     return np.concatenate([-outer[::-1], fine, outer])
 
 
+def boundary_loop(n: int) -> np.ndarray:
+    """Indices of the n × n grid's boundary vertices, once round, starting at (0, 0):
+    along j at i = 0, along i at j = n-1, back along j at i = n-1, back along i at j = 0."""
+    k = np.arange(n - 1)
+    return np.concatenate([k, k * n + n - 1, (n - 1) * n + (n - 1 - k), (n - 1 - k) * n])
+
+
+def far_faces(n: int, corner0: int) -> np.ndarray:
+    """Triangles from the grid's boundary out to four far corners (vertices corner0 ...
+    corner0 + 3, outside the grid's corners (0, 0), (0, n-1), (n-1, n-1), (n-1, 0)): the
+    open sea beyond the mesh, sharing the mesh's edge so that no gap opens between them."""
+    loop = boundary_loop(n)
+    m = n - 1   # edges per side
+    out = []
+    for side in range(4):
+        o0, o1 = corner0 + side, corner0 + (side + 1) % 4
+        for e in range(m):
+            a, b = loop[side * m + e], loop[(side * m + e + 1) % loop.size]
+            out.append((a, b, o0 if e < m // 2 else o1))
+        out.append((loop[side * m + m // 2], o1, o0))
+    return np.array(out, np.uint32)
+
+
 def grid_faces(n: int) -> np.ndarray:
     """Two triangles per cell of an n × n vertex grid (vertex i*n + j at x index i, y index j):
     (a, a+n+1, a+n) and (a, a+1, a+n+1), the diagonal from (i, j) to (i+1, j+1)."""
@@ -114,17 +137,14 @@ class SeaSurface:
         self.t: float | None = None
         self._key = None
         self.group = self.sc.add_frame("/wave_sea", show_axes=False, visible=False)
-        self.mesh = self.sc.add_mesh_simple("/wave_sea/surface", self._vertices, grid_faces(points),
+        # the grid, then four far corners at z = 0: one mesh, the open sea sharing its edge
+        far = np.array([(-FAR_M, -FAR_M, 0.0), (-FAR_M, FAR_M, 0.0), (FAR_M, FAR_M, 0.0), (FAR_M, -FAR_M, 0.0)],
+                       np.float32)
+        self._vertices = np.concatenate([self._vertices, far])
+        faces = np.concatenate([grid_faces(points), far_faces(points, points * points)])
+        self.mesh = self.sc.add_mesh_simple("/wave_sea/surface", self._vertices, faces,
                                             color=SEA_COLOR, side="double", opacity=0.85,
                                             receive_shadow=False, cast_shadow=False)
-        near = self.offsets[-1]
-        ring = [(-FAR_M, -FAR_M), (FAR_M, -FAR_M), (FAR_M, FAR_M), (-FAR_M, FAR_M),
-                (-near, -near), (near, -near), (near, near), (-near, near)]
-        self.sc.add_mesh_simple(
-            "/wave_sea/far", np.array([(x, y, 0.0) for x, y in ring], np.float32),
-            np.array([[0, 1, 5], [0, 5, 4], [1, 2, 6], [1, 6, 5], [2, 3, 7], [2, 7, 6], [3, 0, 4], [3, 4, 7]],
-                     np.uint32),
-            color=SEA_COLOR, side="double", opacity=0.85, receive_shadow=False, cast_shadow=False)
         self.active = False
 
     @property
@@ -163,7 +183,7 @@ class SeaSurface:
             return False
         self.heights = self.elevation(config.motion, config.track, float(frame.t), origin)
         self.origin, self.t, self._key = origin, float(frame.t), key
-        self._vertices[:, 2] = -self.heights.ravel()
+        self._vertices[: self.heights.size, 2] = -self.heights.ravel()
         self.group.position = (float(origin[0]), float(origin[1]), 0.0)
         self.mesh.vertices = self._vertices
         return True

@@ -1,0 +1,151 @@
+"""The irregular sea in a real headless Chromium: the rendered sea changes with Hs.
+
+One viewer (frigate-ss5, paused at t = 20 s) and one page. From the page, Hs is set to
+0 (the slider's Home key: a flat sea), then typed into the slider's number box (1.5 m,
+then 6 m). After each change the test waits for the server's state, for a frame rendered
+with it, and for the page to stop changing (two screenshots alike), never for a time.
+The ship, the rays, the target and the geographic axes are hidden (they move with the
+sea), so what changes on screen is the sea: the pixels over the sea move away from the
+flat sea's more for 6 m than for 1.5 m, and their shading spreads. On the server, the
+mesh's heights scale with Hs.
+
+Without /usr/bin/chromium the tests skip, except under CI (env CI set), where they fail.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+import pytest
+
+from web_support import (chromium_missing_reason, close_notifications, launch, open_viewer_page, screenshot,
+                         wait_frames, wait_until)
+
+_REASON = chromium_missing_reason()
+if _REASON is not None:
+    if os.environ.get("CI"):
+        pytest.fail(f"browser tests cannot run under CI: {_REASON}", pytrace=False)
+    pytest.skip(f"browser tests skipped: {_REASON}", allow_module_level=True)
+
+from playwright.sync_api import sync_playwright  # noqa: E402
+
+from tacan_core import waves  # noqa: E402
+from web.viewer import start_viewer  # noqa: E402
+
+T_S = 20.0
+
+
+@pytest.fixture(scope="module")
+def viewer():
+    v = start_viewer(host="127.0.0.1", port=0, scenario="frigate-ss5", autoplay=False, token=None)
+    v.set_time(T_S)
+    yield v
+    v.stop()
+
+
+@pytest.fixture(scope="module")
+def page(viewer):
+    with sync_playwright() as p:
+        b = launch(p)
+        pg = open_viewer_page(b, viewer.url)
+        yield pg
+        pg.close()
+        b.close()
+
+
+def _slider_box(page, label: str):
+    """The slider labelled ``label`` and the number box beside it."""
+    for_id = page.locator("label", has_text=label).first.get_attribute("for")
+    slider = page.locator(f'[id="{for_id}"]')
+    return slider.locator('[role="slider"]'), slider.locator("xpath=..").locator('input:not([type="hidden"])').first
+
+
+def _dock(page, minimized: bool) -> None:
+    probe = page.get_by_text("Hs [m]").first
+    if minimized == (not probe.is_visible()):
+        return
+    page.locator("[data-dock-minimize]").first.dispatch_event("click")
+    probe.wait_for(state="hidden" if minimized else "visible", timeout=20_000)
+    wait_frames(page, 2)
+
+
+def _settled(page, name: str) -> np.ndarray:
+    last = screenshot(page, name)
+
+    def same():
+        nonlocal last
+        img = screenshot(page, name)
+        alike = np.array_equal(img, last)
+        last = img
+        return alike
+
+    wait_until(same, timeout=60, what=f"the page to settle ({name})")
+    return last
+
+
+def _sea_mask(img: np.ndarray) -> np.ndarray:
+    """Pixels of the sea's blue (lit or in shade), below the sky, clear of the gizmo."""
+    i = img.astype(int)
+    mask = (i[..., 2] > i[..., 0] + 30) & (i[..., 2] > 80)
+    mask[-100:, :100] = False      # viser's orientation gizmo
+    mask[:70, 380:] = False        # the folded GUI panel's title bar
+    return mask
+
+
+def _set_hs(viewer, page, hs: float, how: str) -> None:
+    _dock(page, minimized=False)
+    thumb, box = _slider_box(page, "Hs [m]")
+    if how == "home":
+        thumb.focus()
+        page.keyboard.press("Home")
+    else:
+        box.fill(f"{hs:g}")
+        box.press("Tab")
+    wait_until(lambda: isinstance(viewer.state.config.motion, waves.IrregularMotion)
+               and viewer.state.config.motion.spectrum.hs == hs, what=f"Hs = {hs} on the server")
+    wait_until(lambda: viewer.rendered_config.motion is viewer.state.config.motion
+               and viewer.sea_surface.t == T_S, what=f"a frame rendered with Hs = {hs}")
+    _dock(page, minimized=True)
+    close_notifications(page)
+
+
+def test_the_rendered_sea_changes_with_hs(viewer, page):
+    # the ship, rays, target and axes move with the sea: hide them, so that the sea alone changes
+    for handle in (viewer.scene.node("ship"), viewer.scene.line_of_sight, viewer.scene.target,
+                   viewer.scene.geo_axes):
+        handle.visible = False
+    pictures, heights = {}, {}
+    for hs, how in ((0.0, "home"), (1.5, "type"), (6.0, "type")):
+        _set_hs(viewer, page, hs, how)
+        with viewer.holding_frame():
+            heights[hs] = viewer.sea_surface.heights.copy()
+            z = np.asarray(viewer.sea_surface.mesh.vertices, float)[: heights[hs].size, 2].copy()
+            origin = viewer.sea_surface.origin.copy()
+        np.testing.assert_allclose(z, -heights[hs].ravel(), atol=1e-4)   # what the page was sent
+        pictures[hs] = _settled(page, f"sea-hs-{hs:g}")
+        heights[hs, "origin"] = origin
+    # the server: a flat sea at Hs 0; heights proportional to Hs at the same instant and place
+    assert np.all(heights[0.0] == 0.0)
+    np.testing.assert_array_equal(heights[1.5, "origin"], heights[6.0, "origin"])
+    np.testing.assert_allclose(heights[6.0], 4.0 * heights[1.5], atol=1e-6 * np.abs(heights[6.0]).max())
+    assert heights[6.0].std() > 1.0
+    # the page: over the sea, the pictures depart from the flat sea's, and more for 6 m
+    flat = pictures[0.0]
+    mask = _sea_mask(flat) & _sea_mask(pictures[6.0])
+    assert mask.sum() > 50_000, mask.sum()
+
+    def departure(img):
+        return float(np.abs(img.astype(int) - flat.astype(int)).sum(axis=-1)[mask].mean())
+
+    def spread(img):
+        lum = img.astype(float).mean(axis=-1)
+        gy, gx = np.gradient(lum)
+        return float(np.hypot(gx, gy)[mask].mean())
+
+    d15, d6 = departure(pictures[1.5]), departure(pictures[6.0])
+    s0, s15, s6 = spread(flat), spread(pictures[1.5]), spread(pictures[6.0])
+    print("departure", d15, d6, "spread", s0, s15, s6)   # shown if the test fails
+    # (measured: departure 0.52 and 2.4; spread 0.43, 0.44, 0.63, headless swiftshader 800x600)
+    assert d15 > 0.2 and d6 > 2.0 * d15, (d15, d6)
+    assert s6 > s15 and s6 > 1.2 * s0, (s0, s15, s6)
