@@ -10,12 +10,14 @@ stays connected while the scenario plays. Reported:
   reads its websocket in a Web Worker (out of Playwright's sight), so the bench
   counts the worker's messages to the page, one per websocket message; viser
   sends a frame's updates, made inside ``server.atomic()``, together;
-- server CPU: the child's user+system CPU time over the window, in % of one core.
-
+- server CPU: the child's user+system CPU time over the window, in % of one core;
+- sea meshes/s: for an irregular sea (``--scenario frigate-ss5``, web/sea.py), how many
+  times per second the wave-field mesh was recomputed and sent (one per frame);
 - plan-view redraws/s and whether the far-target marker shows (a geodetic preset such as
   ``straight-200nmi``: the target 370 km away is drawn as the direction marker).
 
     python bench/viewer_load.py [--seconds 20] [--scenario paper-case-1] [--json out.json]
+    python bench/viewer_load.py --scenario frigate-ss5     # the irregular sea's mesh every frame
 """
 
 from __future__ import annotations
@@ -49,10 +51,19 @@ def child(scenario: str) -> None:
     from web.viewer import start_viewer
 
     v = start_viewer(host="127.0.0.1", port=0, scenario=scenario, verbose=False)
+    meshes = [0]
+    update = v.sea_surface.update
+
+    def counted(config, frame):   # count the sea meshes sent (web/sea.py)
+        sent = update(config, frame)
+        meshes[0] += bool(sent)
+        return sent
+
+    v.sea_surface.update = counted
     print(f"PORT {v.port}", flush=True)
     while True:
         time.sleep(0.5)
-        print(f"FRAMES {time.monotonic():.4f} {v.frames_rendered} {v.errors}", flush=True)
+        print(f"FRAMES {time.monotonic():.4f} {v.frames_rendered} {v.errors} {meshes[0]}", flush=True)
         # the plan view's redraws and whether the far-target marker shows (web.planview, web.farfield)
         print(f"GEO {v.controls.planview.updates} {int(bool(v.farfield.far))}", flush=True)
 
@@ -96,7 +107,7 @@ def main() -> None:
     env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
     proc = subprocess.Popen([sys.executable, __file__, "--child", "--scenario", args.scenario], stdout=subprocess.PIPE,
                             stderr=subprocess.DEVNULL, text=True, env=env, cwd=ROOT)
-    frames: list[tuple[float, int, int]] = []
+    frames: list[tuple[float, int, int, int]] = []
     port = None
     for line in proc.stdout:
         if line.startswith("PORT"):
@@ -113,8 +124,8 @@ def main() -> None:
                 _, n, far = line.split()
                 geo.append((time.monotonic(), int(n), int(far)))
             if line.startswith("FRAMES"):
-                _, t, n, e = line.split()
-                frames.append((float(t), int(n), int(e)))
+                _, t, n, e, m = line.split()
+                frames.append((float(t), int(n), int(e), int(m)))
 
     threading.Thread(target=reader, daemon=True).start()
     try:
@@ -150,6 +161,7 @@ def main() -> None:
         "scenario": args.scenario,
         "seconds": round(t1 - t0, 2),
         "server_frames_per_s": round(server_fps, 2),
+        "sea_meshes_per_s": round((window[-1][3] - window[0][3]) / (window[-1][0] - window[0][0]), 2),
         "client_batches_per_s": round((m1 - m0) / (t1 - t0), 2),
         "server_cpu_percent_of_one_core": round(100.0 * (c1 - c0) / (t1 - t0), 1),
         "frame_errors": window[-1][2],

@@ -11,7 +11,8 @@ to the earth: a vertex stays put while the ship passes, and the surface never sl
 Beyond the mesh, a flat open sea. For any other motion (harmonic, recorded) or track the
 scene keeps its schematic sea plane (``web.scene``).
 
-The grid's complex matrix product runs with single-threaded BLAS (threadpoolctl): under
+The grid's complex matrix product runs with single-threaded BLAS (threadpoolctl,
+:func:`single_threaded_blas`, which the viewer's loop also holds over each frame): under
 load OpenBLAS's threads stall so small a product (docs/viewer.md, "The irregular sea").
 
 What it cannot do: between vertices the surface is linear (flat triangles), so waves

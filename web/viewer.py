@@ -30,7 +30,7 @@ from .geo import TargetHeading, rest_height
 from .model import DEFAULT_SCENARIO, Frame, ViewerState, evaluate
 from .plots import Plots, readout_markdown, target_label
 from .scene import Scene
-from .sea import SeaSurface
+from .sea import SeaSurface, single_threaded_blas
 
 log = logging.getLogger(__name__)
 
@@ -229,7 +229,8 @@ class Viewer:
             snap = self.state.snapshot()
             if snap.playing or snap.version != self._last_version:
                 try:
-                    self.render_now()
+                    with single_threaded_blas():   # small products: OpenBLAS's threads stall them (web/sea.py)
+                        self.render_now()
                 except Exception as exc:  # keep animating; show the problem in the readout
                     self.errors += 1
                     self.last_error = f"{type(exc).__name__}: {exc}"
