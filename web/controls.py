@@ -24,6 +24,7 @@ from . import access
 from .controls_geo import GeoControls
 from .geo import slider_track, vector_target
 from .controls_sea import SeaControls
+from .controls_platform import PlatformControls
 from .model import Config, ViewerState
 
 DEG = 180.0 / math.pi
@@ -83,6 +84,7 @@ class Controls:
             self.lever_arm = gui.add_checkbox("Lever arm", cfg.lever_arm)
             self.translation = gui.add_checkbox("Ship translation", cfg.translation)
             self.model = gui.add_dropdown("Model", tuple(core.MODELS), initial_value=cfg.model)
+        self.platform = PlatformControls(gui, state, readonly=readonly)   # sensor, servo, inhibit
         with gui.add_folder("Geometry & track"):
             self.S = gui.add_slider("S offset [m]", 0.0, 150.0, 0.5, 0.0)
             self.P = gui.add_slider("P bearing [°]", -180.0, 180.0, 0.5, 0.0)
@@ -125,6 +127,7 @@ class Controls:
         out += [(h, a.slider_range(h), True) for h in sliders]
         out += [(b, a.button_press, False) for b in (self.cam_follow, self.cam_gimbal, self.cam_top, self.cam_free)]
         out += self.sea.validators()
+        out += self.platform.validators()
         return self.geo.guard(out)
 
     # --- state -> widgets -----------------------------------------------------------
@@ -160,6 +163,7 @@ class Controls:
             self.target_vel.value = tuple(float(x) for x in np.asarray(target.velocity, float).reshape(3))
             self.geo.apply(cfg)
             self.sea.sync_from_config(cfg)
+            self.platform.sync_from_config(cfg)
         finally:
             self._sync.on = False
 

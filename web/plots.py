@@ -1,4 +1,11 @@
-"""Live readouts (markdown) and uPlot charts of the gimbal angles and pointing error."""
+"""Live readouts (markdown) and uPlot charts of the gimbal angles and pointing error.
+
+The charts show the last WINDOW_S seconds of the computed series (``web.model.Series``):
+the *achieved* gimbal angles, and the pointing error with the transmit inhibit's
+thresholds (the configuration's, else 47 CFR 25.222's 0.5° off / 0.2° on) and an
+availability readout (the series' ``summary.availability``: the fraction of the run's
+samples transmitting).
+"""
 
 from __future__ import annotations
 
@@ -6,15 +13,22 @@ import math
 
 import numpy as np
 import viser.uplot as uplot
+import tacan_core as core
 
-from .model import Config, evaluate_window
-from .transforms import GIMBAL_AXES
+from .model import Config
+from .transforms import ACHIEVED_COLUMNS, GIMBAL_AXES
 
 WINDOW_S = 10.0
 SAMPLES = 200
 DEG = 180.0 / math.pi
 #: pixels above the plot area, so that the top tick's label is drawn whole
 CHART_PADDING = (14, 8, 0, 0)
+#: the pointing-error axis reaches at least this many times the inhibit's off threshold,
+#: so that both thresholds are always in the chart (0.5° off: an axis of 0 ... 1°)
+THRESHOLD_HEADROOM = 1.2
+#: the inhibit's thresholds drawn without an inhibit: 47 CFR 25.222 (tacan_core.Inhibit's defaults)
+REFERENCE_INHIBIT = core.Inhibit()
+OFF_COLOR, ON_COLOR = "#d62728", "#ff9f1c"
 
 
 def _hex(rgb) -> str:
@@ -45,6 +59,33 @@ def error_axis_top(err_deg: np.ndarray) -> float:
     return float(10 ** (k + 1))  # pragma: no cover
 
 
+def inhibit_thresholds_deg(config: Config) -> tuple[float, float]:
+    """(off above, on below) [deg] of the configuration's inhibit, else REFERENCE_INHIBIT's."""
+    spec = config.inhibit or REFERENCE_INHIBIT
+    return spec.off_above * DEG, spec.on_below * DEG
+
+
+def error_chart_top(err_deg: np.ndarray, off_deg: float) -> float:
+    """The pointing-error chart's y top [deg]: :func:`error_axis_top` of the window's peak,
+    but at least THRESHOLD_HEADROOM × the off threshold."""
+    peak = float(np.max(err_deg)) if np.size(err_deg) else 0.0
+    return error_axis_top(np.array([peak if np.isfinite(peak) else 0.0, THRESHOLD_HEADROOM * off_deg]))
+
+
+def availability_markdown(series) -> str:
+    """The availability readout of a series (its summary over the whole run)."""
+    cfg, sm = series.config, series.result.summary
+    run = f"over the run's {series.result.t.size / series.rate:g} s at {series.rate:g} Hz"
+    if cfg.inhibit is None:
+        state = f"transmit inhibit off: always transmitting ({run})"
+    else:
+        off, on = inhibit_thresholds_deg(cfg)
+        state = (f"transmitting {100 * sm.availability:.2f} % of the time, {sm.interruptions} interruption(s) "
+                 f"({run}; off above {off:g}°, on below {on:g}°)")
+    return (f"**availability {100 * sm.availability:.2f} %**: {state}. Pointing error over the run: "
+            f"p99 {sm.p99_pointing_error * DEG:.3f}°, max {sm.max_pointing_error * DEG:.3f}°.")
+
+
 def readout_markdown(frame, config: Config) -> str:
     """The readout text for one frame. The browser tests parse the pointing-error line."""
     p = frame.poses
@@ -55,17 +96,22 @@ def readout_markdown(frame, config: Config) -> str:
         flags.append("gimbal lock")
     comp = (f"lever arm {'on' if config.lever_arm else 'off'}, translation {'on' if config.translation else 'off'}, "
             f"model {config.model}")
+    commanded = frame.commanded if frame.commanded is not None else [getattr(p, a.angle) for a in GIMBAL_AXES]
+    tx = "transmitting" if frame.transmitting else "**⛔ transmission inhibited**"
     return "\n".join([
         f"t = {frame.t:6.2f} s &nbsp; ({comp})",
         "",
-        "| | deg |",
-        "|---|---:|",
-        *(f"| {a.symbol} ({a.label}) | {getattr(p, a.angle) * DEG:9.3f} |" for a in GIMBAL_AXES),
-        f"| Ψk (command az.) | {p.azimuth_command * DEG:9.3f} |",
-        f"| βk (command el.) | {p.elevation_command * DEG:9.3f} |",
+        "| | achieved [°] | commanded [°] |",
+        "|---|---:|---:|",
+        *(f"| {a.symbol} ({a.label}) | {getattr(p, a.angle) * DEG:9.3f} | {c * DEG:9.3f} |"
+          for a, c in zip(GIMBAL_AXES, commanded)),
+        f"| Ψk (command az.) | | {p.azimuth_command * DEG:9.3f} |",
+        f"| βk (command el.) | | {p.elevation_command * DEG:9.3f} |",
         "",
         f"**pointing error: {p.pointing_error * DEG:.4f}°** &nbsp; range {p.range:,.0f} m"
         + (f" &nbsp; ⚠ {', '.join(flags)}" if flags else ""),
+        "",
+        f"{tx}" + (f" &nbsp; twist {frame.twist_error * DEG:.3f}°" if frame.twist_error is not None else ""),
     ])
 
 
@@ -76,10 +122,10 @@ def target_label(frame) -> str:
 
 
 class Plots:
-    """Two uPlot charts over the last WINDOW_S seconds of the current configuration.
+    """Two uPlot charts over the last WINDOW_S seconds of the series, and the availability.
 
-    The window is re-evaluated (vectorised ``tacan_core.solve``) from the current
-    controls, so the plots follow scrubbing and parameter changes at once.
+    The window is a slice of the computed series (``web.model.Series``), so the plots
+    follow scrubbing at once, and a control change as soon as its series is computed.
     """
 
     def __init__(self, gui) -> None:
@@ -95,23 +141,35 @@ class Plots:
             padding=CHART_PADDING,
         )
         self.error = gui.add_uplot(
-            data=(np.zeros(2), np.zeros(2)),
-            series=(uplot.Series(label="t [s]"), uplot.Series(label="pointing error [°]", stroke="#ff00ff", width=2)),
+            data=(np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2)),
+            series=(uplot.Series(label="t [s]"), uplot.Series(label="pointing error [°]", stroke="#ff00ff", width=2),
+                    uplot.Series(label="inhibit off above [°]", stroke=OFF_COLOR, width=1.5, dash=(6, 4)),
+                    uplot.Series(label="on below [°]", stroke=ON_COLOR, width=1.5, dash=(2, 3))),
             title="Pointing error",
             scales={"x": uplot.Scale(time=False, auto=True)},
             legend=uplot.Legend(show=True),
             height=140,
             padding=CHART_PADDING,
         )
+        self.availability = gui.add_markdown("availability: …")
         self._ymax = None
+        self._series = None
 
-    def update(self, config: Config, t: float) -> None:
-        ts, sol = evaluate_window(config, t, WINDOW_S, SAMPLES)
+    def update(self, series, t: float) -> None:
+        """Show the window of ``series`` (a ``web.model.Series``) that ends at ``t`` [s]."""
+        res = series.result
+        sl = series.window(t, WINDOW_S)
+        ts = res.t[sl]
         # alpha turns all the way round (a target astern crosses ±180°): plot it continuous
-        self.angles.data = (ts, *(continuous_deg(getattr(sol, a.angle)) for a in GIMBAL_AXES))
-        err = np.asarray(sol.pointing_error) * DEG
-        ymax = error_axis_top(err)
+        achieved = {name: res.achieved[sl, k] for k, name in enumerate(ACHIEVED_COLUMNS)}
+        self.angles.data = (ts, *(continuous_deg(achieved[a.angle]) for a in GIMBAL_AXES))
+        err = np.asarray(res.pointing_error[sl]) * DEG
+        off, on = inhibit_thresholds_deg(series.config)
+        ymax = error_chart_top(err, off)
         if ymax != self._ymax:
             self._ymax = ymax
             self.error.scales = {"x": uplot.Scale(time=False, auto=True), "y": uplot.Scale(auto=False, range=(0, ymax))}
-        self.error.data = (ts, err)
+        self.error.data = (ts, err, np.full(ts.shape, off), np.full(ts.shape, on))
+        if series is not self._series:   # the summary is the run's: once per series
+            self._series = series
+            self.availability.content = availability_markdown(series)

@@ -26,6 +26,7 @@ MAST_COLOR = (200, 200, 205)
 RING_COLORS = {a.node: a.color for a in GIMBAL_AXES}   # azimuth blue, cross-level teal, elevation gold
 ANTENNA_COLOR = (235, 235, 235)
 BORESIGHT_COLOR = (255, 0, 255)     # magenta: where the antenna points
+BORESIGHT_INHIBITED_COLOR = (120, 120, 128)  # grey: the same, while transmission is inhibited
 LINE_OF_SIGHT_COLOR = (130, 255, 0)  # lime: where the target really is
 TARGET_COLOR = (40, 40, 40)
 SEA_COLOR = (30, 85, 135)
@@ -97,6 +98,7 @@ class Scene:
         # the line of sight is a posed node at the true f with the ray along its +x, like the
         # boresight under the antenna node: a frame then changes only poses, which the browser
         # applies together (a line's points arrive out of step with the poses)
+        self.transmitting = True   # the boresight's colour: magenta, grey while inhibited
         self.line_of_sight = self._handles["line_of_sight"] = sc.add_frame("/line_of_sight", show_axes=False)
         self.line_of_sight_ray = sc.add_line_segments(
             "/line_of_sight/ray", np.zeros((1, 2, 3)), LINE_OF_SIGHT_COLOR, thickness=4.0, thickness_units="screen")
@@ -243,6 +245,16 @@ class Scene:
         if label is not None and label != self._label_text:
             self._label_text = label
             self.target_label.text = label
+
+
+    def set_transmitting(self, transmitting: bool) -> None:
+        """Magenta boresight while transmitting, grey while the transmit inhibit holds (sent
+        only when it changes; call inside ``server.atomic()``)."""
+        transmitting = bool(transmitting)
+        if transmitting != self.transmitting:
+            self.transmitting = transmitting
+            rgb = BORESIGHT_COLOR if transmitting else BORESIGHT_INHIBITED_COLOR
+            self.boresight.colors = np.array(rgb, dtype=np.uint8)
 
 
 BORESIGHT_DASHES = 60

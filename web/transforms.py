@@ -34,6 +34,7 @@ import numpy as np
 from viser import transforms as vtf
 
 from tacan_core import frames
+from tacan_core.simulation import GIMBAL_AXES as ACHIEVED_COLUMNS   # ("alpha", "gamma", "beta")
 
 IDENTITY_WXYZ = np.array([1.0, 0.0, 0.0, 0.0])
 
@@ -157,15 +158,20 @@ def _scalar(x) -> float:
     return float(np.asarray(x, dtype=float).reshape(()))
 
 
-def scene_poses(mast, ship, solution, target) -> ScenePoses:
+def scene_poses(mast, ship, solution, target, angles=None) -> ScenePoses:
     """Node poses for a scalar ``ShipState`` ``ship`` and its ``Solution``.
 
-    ``target`` is the target's NED position at the same instant.
+    ``target`` is the target's NED position at the same instant. ``angles`` (3,), α, γ, β
+    [rad], turn the gimbal's rings instead of the solution's own angles: the *achieved*
+    angles of a simulated servo (``SimulationResult.achieved``), whose realisation the
+    solution's ``boresight`` and ``pointing_error`` then describe. The poses' ``alpha``,
+    ``gamma``, ``beta`` are the angles the rings are turned by.
     """
     h = np.asarray(ship.position, dtype=float).reshape(3)
     attitude = frames.attitude_matrix(_scalar(ship.roll), _scalar(ship.pitch), _scalar(ship.yaw))
-    rings = {a.node: Pose(np.zeros(3), axis_wxyz(a.axis, _scalar(getattr(solution, a.angle))))
-             for a in GIMBAL_AXES}
+    ring_angle = ({a.angle: _scalar(getattr(solution, a.angle)) for a in GIMBAL_AXES} if angles is None else
+                  dict(zip(ACHIEVED_COLUMNS, (float(x) for x in np.asarray(angles, dtype=float).reshape(3)))))
+    rings = {a.node: Pose(np.zeros(3), axis_wxyz(a.axis, ring_angle[a.angle])) for a in GIMBAL_AXES}
     f = np.asarray(solution.true_platform_centre, dtype=float).reshape(3)
     los = np.asarray(solution.line_of_sight, dtype=float).reshape(3)
     flags = solution.flags
@@ -181,9 +187,9 @@ def scene_poses(mast, ship, solution, target) -> ScenePoses:
         boresight=np.asarray(solution.boresight, dtype=float).reshape(3),
         line_of_sight=los,
         range=_scalar(solution.range),
-        alpha=_scalar(solution.alpha),
-        gamma=_scalar(solution.gamma),
-        beta=_scalar(solution.beta),
+        alpha=ring_angle["alpha"],
+        gamma=ring_angle["gamma"],
+        beta=ring_angle["beta"],
         azimuth_command=_scalar(solution.azimuth),
         elevation_command=_scalar(solution.elevation),
         pointing_error=_scalar(solution.pointing_error),

@@ -27,7 +27,7 @@ from .cameras import CameraRig
 from .controls import Controls
 from .farfield import FarField
 from .geo import TargetHeading, rest_height
-from .model import DEFAULT_SCENARIO, Frame, ViewerState, evaluate
+from .model import DEFAULT_PLATFORM, DEFAULT_SCENARIO, Frame, SeriesStore, ViewerState, evaluate, is_ideal
 from .plots import Plots, readout_markdown, target_label
 from .scene import Scene
 from .sea import SeaSurface, single_threaded_blas
@@ -71,13 +71,16 @@ def _target_heading(config) -> float:
 class Viewer:
     """A running viewer. ``stop()`` ends the loop and frees the port."""
 
-    def __init__(self, host: str = "127.0.0.1", port: int = 8080, scenario: str = DEFAULT_SCENARIO,
-                 autoplay: bool = True, fps: float = FPS, verbose: bool = False, token=FROM_ENV) -> None:
+    def __init__(self, host: str = "127.0.0.1", port: int = 8080, scenario: str | None = None,
+                 autoplay: bool = True, fps: float = FPS, verbose: bool = False, token=FROM_ENV,
+                 platform: str | None = None) -> None:
         self.fps = float(fps)
         self.token = token_from_env() if token is FROM_ENV else (token or None)
         #: without a token on an interface other machines reach, nobody may change anything
         self.readonly = self.token is None and not access.is_loopback(host)
-        self.state = ViewerState(scenario, playing=autoplay)
+        self.state = ViewerState(scenario, playing=autoplay, platform=platform)   # None: the opening scene
+        self.series = SeriesStore()   # the computed series the frames index (web/model.py)
+        self._series = None
         self.server = viser.ViserServer(host=host, port=port, label="tacan-platform viewer", verbose=verbose)
         if port != 0 and self.server.get_port() != port:
             taken = self.server.get_port()
@@ -153,6 +156,7 @@ class Viewer:
 
     def stop(self) -> None:
         self._stop.set()
+        self.series.stop()
         if self._thread.is_alive() and threading.current_thread() is not self._thread:
             self._thread.join(timeout=2.0)
         self.server.stop()
@@ -182,16 +186,20 @@ class Viewer:
 
     # --- frames -------------------------------------------------------------------
 
-    def render_now(self, force_side_panels: bool = False) -> Frame:
-        """Evaluate the current state and push it to the scene (and readouts)."""
+    def render_now(self, force_side_panels: bool = False, wait: bool = True) -> Frame:
+        """Index the current state's series and push the frame to the scene (and readouts).
+        ``wait``: wait for the series of the current configuration (else, while it is being
+        computed, draw the previous series: the animation loop never waits)."""
         with self._render_lock:
             snap = self.state.snapshot()
-            cfg = snap.config
+            series = None if wait else (self.series.lookup(snap.config) or self._series)
+            series = series or self.series.get(snap.config)
+            cfg = series.config
             if cfg is not self._last_config:
                 self.scene.set_geometry(cfg.mast, _rest_height(cfg))
                 if self._last_config is not None and cfg.name != self._last_config.name:
                     self.controls.time.max = max(cfg.duration, 0.1)
-            frame = evaluate(cfg, snap.t)
+            frame = evaluate(series, snap.t)
             now = time.monotonic()
             changed = snap.version != self._last_version
             due = {k: force_side_panels or changed or now >= v for k, v in self._next.items()}
@@ -201,20 +209,23 @@ class Viewer:
                 self.scene.apply(frame.poses, frame.heave, label=label, target_heading=heading)
                 self.farfield.apply(frame, cfg, label_due=due["label"])
                 self.sea_surface.update(cfg, frame)
+                self.scene.set_transmitting(frame.transmitting)
                 self.cameras.update(frame.poses, sea_z=frame.heave)
                 if due["readout"]:
                     self.controls.readout.content = readout_markdown(frame, cfg)
                 if due["slider"]:
                     self.controls.set_time_display(frame.t)
             if due["plot"]:
-                self.plots.update(cfg, frame.t)
+                self.plots.update(series, frame.t)
             self.controls.planview.update(cfg, frame.t, force=force_side_panels or changed)
             for k, hz in (("readout", READOUT_HZ), ("plot", PLOT_HZ), ("slider", TIME_SLIDER_HZ), ("label", LABEL_HZ)):
                 if due[k]:
                     self._next[k] = now + 1.0 / hz
             self.frame = frame
+            self._series = series
             self._last_config = cfg
-            self._last_version = snap.version
+            if cfg is snap.config:   # else the current config's series is still being computed
+                self._last_version = snap.version
             self.frames_rendered += 1
             return frame
 
@@ -230,7 +241,7 @@ class Viewer:
             if snap.playing or snap.version != self._last_version:
                 try:
                     with single_threaded_blas():   # small products: OpenBLAS's threads stall them (web/sea.py)
-                        self.render_now()
+                        self.render_now(wait=False)
                 except Exception as exc:  # keep animating; show the problem in the readout
                     self.errors += 1
                     self.last_error = f"{type(exc).__name__}: {exc}"
@@ -253,20 +264,25 @@ class Viewer:
             self._stop.wait(max(delay, 0.0))
 
 
-def start_viewer(host: str = "127.0.0.1", port: int = 8080, scenario: str = DEFAULT_SCENARIO,
+def start_viewer(host: str = "127.0.0.1", port: int = 8080, scenario: str | None = None,
                  **kwargs) -> Viewer:
     """Start the viewer and return at once; the animation runs in a background thread."""
     return Viewer(host=host, port=port, scenario=scenario, **kwargs)
 
 
-def run_viewer(host: str = "127.0.0.1", port: int = 8080, scenario: str = DEFAULT_SCENARIO) -> None:
+def run_viewer(host: str = "127.0.0.1", port: int = 8080, scenario: str | None = None,
+               platform: str | None = None) -> None:
     """Start the viewer and block until Ctrl-C (``tacan view``); a port or access
-    problem ends it with one line (SystemExit), not a traceback."""
+    problem ends it with one line (SystemExit), not a traceback. Without ``scenario`` it
+    opens on web.model.DEFAULT_SCENARIO with DEFAULT_PLATFORM."""
     try:
-        viewer = start_viewer(host=host, port=port, scenario=scenario)
+        viewer = start_viewer(host=host, port=port, scenario=scenario, platform=platform)
     except ViewerError as exc:
         raise SystemExit(f"tacan viewer: {exc}") from None
-    print(f"tacan viewer: {viewer.describe()}  (scenario {scenario}; Ctrl-C to stop)", flush=True)
+    shown = platform or (DEFAULT_PLATFORM if scenario is None else
+                         "ideal" if is_ideal(viewer.state.config) else "the preset's own")
+    print(f"tacan viewer: {viewer.describe()}  (scenario {viewer.state.config.name}, platform {shown}; "
+          "Ctrl-C to stop)", flush=True)
     try:
         while True:
             time.sleep(1.0)
@@ -282,9 +298,11 @@ def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(prog="python -m web.viewer", description="tacan-platform 3-D viewer")
     ap.add_argument("--host", default="127.0.0.1")
     ap.add_argument("--port", type=int, default=8080)
-    ap.add_argument("--scenario", default=DEFAULT_SCENARIO)
+    ap.add_argument("--scenario", default=None,
+                    help=f"preset to open on (default: {DEFAULT_SCENARIO} with the {DEFAULT_PLATFORM} platform)")
+    ap.add_argument("--platform", default=None, help="platform preset to apply (tacan_core.PLATFORMS)")
     args = ap.parse_args(argv)
-    run_viewer(args.host, args.port, args.scenario)
+    run_viewer(args.host, args.port, args.scenario, args.platform)
 
 
 if __name__ == "__main__":
