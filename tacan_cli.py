@@ -18,8 +18,9 @@ import sys
 
 log = logging.getLogger("tacan")
 
-#: The scenario the viewer of ``tacan serve`` opens on.
-SERVE_SCENARIO = "paper-case-1"
+#: The scenario the viewer of ``tacan serve`` opens on (None: the viewer's opening scene,
+#: web.model.DEFAULT_SCENARIO with DEFAULT_PLATFORM).
+SERVE_SCENARIO = None
 
 def _solve_geodetic(args: argparse.Namespace):
     """Mast, ship and placement of a solve with --ship-lat/--target-lat (WGS-84 or flat)."""
@@ -385,12 +386,22 @@ def _serve(args: argparse.Namespace) -> int:
 
 
 def _view(args: argparse.Namespace) -> int:
+    from tacan_core import PLATFORMS, SCENARIOS
     from web.viewer import run_viewer
+
+    if args.platform is not None and args.platform not in PLATFORMS:
+        print(f"tacan view: --platform: unknown name {args.platform!r}; known: {', '.join(PLATFORMS)}",
+              file=sys.stderr)
+        return 2
+    if args.scenario is not None and args.scenario not in SCENARIOS:
+        print(f"tacan view: --scenario: unknown name {args.scenario!r}; known: {', '.join(SCENARIOS)}",
+              file=sys.stderr)
+        return 2
 
     settings = _settings()
     run_viewer(host=settings.host if args.host is None else args.host,
                port=settings.viewer_port if args.viewer_port is None else args.viewer_port,
-               scenario=args.scenario)
+               scenario=args.scenario, platform=args.platform)
     return 0
 
 
@@ -567,7 +578,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("view", help="the 3-D viewer alone")
     p.add_argument("--host", help=host_help)
     p.add_argument("--viewer-port", type=int, help=viewer_help)
-    p.add_argument("--scenario", default="paper-case-1", help="preset to open on")
+    p.add_argument("--scenario", help="preset to open on, as the preset defines it (default: frigate-ss5 "
+                                      "with the heavy-tacan platform)")
+    p.add_argument("--platform", help="platform preset (sensor, servo, inhibit) to apply: GET /platforms")
     p.set_defaults(func=_view)
     p = sub.add_parser("sweep", help="a design sweep: every combination of a grid of /simulate fields",
                        description="Run every combination of SPEC's grid (a TOML or JSON file: "

@@ -4,20 +4,28 @@ The viewer runs in a child process (so its CPU is measured alone, from
 /proc/<pid>/stat); one headless Debian chromium (Playwright) opens the page and
 stays connected while the scenario plays. Reported:
 
-- server frames/s: frames the animation loop evaluated and pushed (tacan_core
-  solve + ~12 node updates each), counted in the child;
+- server frames/s: frames the animation loop evaluated and pushed (one sample of the
+  computed series + ~12 node updates each), counted in the child;
 - client batches/s: message batches the page received per second. viser's page
   reads its websocket in a Web Worker (out of Playwright's sight), so the bench
   counts the worker's messages to the page, one per websocket message; viser
   sends a frame's updates, made inside ``server.atomic()``, together;
 - server CPU: the child's user+system CPU time over the window, in % of one core;
-- sea meshes/s: for an irregular sea (``--scenario frigate-ss5``, web/sea.py), how many
-  times per second the wave-field mesh was recomputed and sent (one per frame);
+- sea meshes/s: for an irregular sea (``frigate-ss5``, the opening scene, web/sea.py), how
+  many times per second the wave-field mesh was recomputed and sent (one per frame);
+- series: the time the viewer took to compute the opening configuration's series
+  (``tacan_core.simulate``, web/model.py) and its samples; with ``--recompute-every S``
+  the child changes the servo's bandwidth every S seconds while the page plays (a
+  control change: the series is recomputed in the background), and the recomputes'
+  times are reported beside the frames/s they left;
 - plan-view redraws/s and whether the far-target marker shows (a geodetic preset such as
   ``straight-200nmi``: the target 370 km away is drawn as the direction marker).
 
-    python bench/viewer_load.py [--seconds 20] [--scenario paper-case-1] [--json out.json]
-    python bench/viewer_load.py --scenario frigate-ss5     # the irregular sea's mesh every frame
+    python bench/viewer_load.py [--seconds 20] [--scenario frigate-ss5] [--platform heavy-tacan]
+                                [--recompute-every 2] [--json out.json]
+
+Without ``--scenario`` the viewer opens on its opening scene (web.model.DEFAULT_SCENARIO
+with DEFAULT_PLATFORM).
 """
 
 from __future__ import annotations
@@ -47,10 +55,14 @@ window.Worker = class extends _Worker {
 """
 
 
-def child(scenario: str) -> None:
+def child(scenario: str | None, platform: str | None, recompute_every: float) -> None:
+    import dataclasses
+    import math
+
     from web.viewer import start_viewer
 
-    v = start_viewer(host="127.0.0.1", port=0, scenario=scenario, verbose=False)
+    v = start_viewer(host="127.0.0.1", port=0, scenario=scenario, platform=platform, verbose=False)
+    series = v.series.get(v.state.config)
     meshes = [0]
     update = v.sea_surface.update
 
@@ -61,11 +73,19 @@ def child(scenario: str) -> None:
 
     v.sea_surface.update = counted
     print(f"PORT {v.port}", flush=True)
+    print(f"SERIES {series.compute_s:.4f} {series.result.t.size}", flush=True)
+    next_change, k = time.monotonic() + recompute_every, 0
     while True:
         time.sleep(0.5)
         print(f"FRAMES {time.monotonic():.4f} {v.frames_rendered} {v.errors} {meshes[0]}", flush=True)
         # the plan view's redraws and whether the far-target marker shows (web.planview, web.farfield)
         print(f"GEO {v.controls.planview.updates} {int(bool(v.farfield.far))}", flush=True)
+        servo = v.state.config.servo
+        if recompute_every and servo is not None and time.monotonic() >= next_change:
+            k += 1
+            cfg = v.state.update(servo=dataclasses.replace(servo, natural_frequency=2 * math.pi * (1.0 + k % 2)))
+            next_change = time.monotonic() + recompute_every
+            print(f"RECOMPUTE {v.series.get(cfg).compute_s:.4f}", flush=True)
 
 
 def _cpu_seconds(pid: int) -> float:
@@ -85,7 +105,10 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seconds", type=float, default=20.0)
     ap.add_argument("--warmup", type=float, default=6.0)
-    ap.add_argument("--scenario", default="paper-case-1")
+    ap.add_argument("--scenario", default=None, help="default: the viewer's opening scene")
+    ap.add_argument("--platform", default=None, help="platform preset to apply (tacan_core.PLATFORMS)")
+    ap.add_argument("--recompute-every", type=float, default=0.0,
+                    help="change the servo bandwidth every this many seconds (0: never)")
     ap.add_argument("--browser-nice", type=int, default=0,
                     help="run chromium at this nice level (19: the browser's software rendering no longer "
                          "starves the viewer on a small machine, as a GPU-rendered browser would not)")
@@ -93,7 +116,7 @@ def main() -> None:
     ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.child:
-        child(args.scenario)
+        child(args.scenario, args.platform, args.recompute_every)
         return
 
     import threading
@@ -105,15 +128,20 @@ def main() -> None:
     if reason:
         sys.exit(f"viewer_load: {reason}")
     env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
-    proc = subprocess.Popen([sys.executable, __file__, "--child", "--scenario", args.scenario], stdout=subprocess.PIPE,
-                            stderr=subprocess.DEVNULL, text=True, env=env, cwd=ROOT)
+    cmd = [sys.executable, __file__, "--child", "--recompute-every", str(args.recompute_every)]
+    cmd += [] if args.scenario is None else ["--scenario", args.scenario]
+    cmd += [] if args.platform is None else ["--platform", args.platform]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, env=env, cwd=ROOT)
     frames: list[tuple[float, int, int, int]] = []
-    port = None
+    recomputes: list[tuple[float, float]] = []
+    port = series = None
     for line in proc.stdout:
         if line.startswith("PORT"):
             port = int(line.split()[1])
+        elif line.startswith("SERIES"):
+            series = (float(line.split()[1]), int(line.split()[2]))
             break
-    if port is None:
+    if port is None or series is None:
         sys.exit("viewer_load: the viewer did not start")
 
     geo: list[tuple[float, int, int]] = []
@@ -126,6 +154,8 @@ def main() -> None:
             if line.startswith("FRAMES"):
                 _, t, n, e, m = line.split()
                 frames.append((float(t), int(n), int(e), int(m)))
+            elif line.startswith("RECOMPUTE"):
+                recomputes.append((time.monotonic(), float(line.split()[1])))
 
     threading.Thread(target=reader, daemon=True).start()
     try:
@@ -157,8 +187,15 @@ def main() -> None:
         proc.wait(timeout=10)
     window = [f for f in frames[f0:] if t0 <= f[0] <= t1] or frames[-2:]
     server_fps = (window[-1][1] - window[0][1]) / (window[-1][0] - window[0][0])
+    during = [s for t, s in recomputes if t0 <= t <= t1]
     result = {
-        "scenario": args.scenario,
+        "scenario": args.scenario or "(opening scene)",
+        "platform": args.platform,
+        "series_compute_s": round(series[0], 4),
+        "series_samples": series[1],
+        "recomputes_in_window": len(during),
+        "recompute_s_max": round(max(during), 4) if during else None,
+        "recompute_s_median": round(sorted(during)[len(during) // 2], 4) if during else None,
         "seconds": round(t1 - t0, 2),
         "server_frames_per_s": round(server_fps, 2),
         "sea_meshes_per_s": round((window[-1][3] - window[0][3]) / (window[-1][0] - window[0][0]), 2),

@@ -51,11 +51,11 @@ def test_serve_runs_uvicorn_on_host_and_port(calls):
     assert kwargs["timeout_keep_alive"] == 5 and HeadTimeoutH11Protocol.header_timeout_s == 10
 
 
-def test_tacan_serve_starts_the_viewer_first_with_the_paper_scenario(calls, fake_viewer, caplog):
+def test_tacan_serve_starts_the_viewer_first_on_its_opening_scene(calls, fake_viewer, caplog):
     with caplog.at_level(logging.INFO, logger="tacan"):
         assert tacan_cli.main(["serve", "--port", "8123", "--viewer-port", "8124"]) == 0
     assert [c[0] for c in calls] == ["viewer", "uvicorn"]
-    assert calls[0][2] == {"host": "127.0.0.1", "port": 8124, "scenario": "paper-case-1"}
+    assert calls[0][2] == {"host": "127.0.0.1", "port": 8124, "scenario": None}   # web.model.DEFAULT_SCENARIO
     assert calls[1][2]["port"] == 8123
     assert "viewer on http://127.0.0.1:8125" in caplog.text      # the port it really got
 

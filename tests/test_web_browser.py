@@ -23,7 +23,8 @@ import numpy as np
 import pytest
 
 from web_support import (chromium_missing_reason, close_notifications, launch, lime_mask, magenta_mask,
-                         open_viewer_page, screenshot, wait_frames, wait_until)
+                         open_viewer_page, ray_offset_px, screenshot, wait_until)
+from web_support import dock as _dock, slider_thumb as _slider_thumb
 
 _REASON = chromium_missing_reason()
 if _REASON is not None:
@@ -68,11 +69,6 @@ def page(viewer, browser):
     pg.close()
 
 
-def _slider_thumb(page, label: str):
-    for_id = page.locator("label", has_text=label).first.get_attribute("for")
-    return page.locator(f'[id="{for_id}"] [role="slider"]')
-
-
 def _pointing_error_text(page) -> float:
     text = page.get_by_text(re.compile(r"pointing error: ")).first.inner_text()
     return float(re.search(r"pointing error: ([-0-9.]+)", text).group(1))
@@ -99,33 +95,6 @@ def _gimbal_mask(img: np.ndarray) -> np.ndarray:
     gold = (r > 120) & (g > 0.55 * r) & (g < 0.9 * r) & (b < 0.45 * r)
     teal = (g > 90) & (b > 0.7 * g) & (b < 1.1 * g) & (r < 0.45 * g)
     return gold | teal
-
-
-def ray_offset_px(img: np.ndarray) -> tuple[float, int, int]:
-    """How far the lime line of sight lies from the magenta boresight in a picture:
-    the 90th percentile of the lime pixels' distances to the straight line fitted
-    (principal axis) through the magenta pixels [px], and the two pixel counts."""
-    scene = np.ones(img.shape[:2], bool)
-    scene[-100:, :100] = False     # viser's orientation gizmo (its green axis would pass for lime)
-    scene[:70, 380:] = False       # the folded GUI panel's title bar (a green icon)
-    m = np.argwhere(magenta_mask(img) & scene).astype(float)
-    lime = np.argwhere(lime_mask(img) & scene).astype(float)
-    if len(m) < 2 or len(lime) < 1:
-        return float("inf"), len(m), len(lime)
-    c = m.mean(axis=0)
-    _, _, vt = np.linalg.svd(m - c, full_matrices=False)
-    normal = np.array([-vt[0, 1], vt[0, 0]])
-    return float(np.percentile(np.abs((lime - c) @ normal), 90)), len(m), len(lime)
-
-
-def _dock(page, minimized: bool) -> None:
-    """Fold the GUI panel away (or bring it back) and wait until it has."""
-    probe = page.get_by_text("S offset [m]").first
-    if minimized == (not probe.is_visible()):
-        return
-    page.locator('[data-dock-minimize]').first.dispatch_event("click")
-    probe.wait_for(state="hidden" if minimized else "visible", timeout=20_000)
-    wait_frames(page, 2)
 
 
 def _settled_screenshot(page, name: str) -> np.ndarray:

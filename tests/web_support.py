@@ -115,3 +115,38 @@ def lime_mask(img: np.ndarray) -> np.ndarray:
     i = img.astype(int)
     r, g, b = i[..., 0], i[..., 1], i[..., 2]
     return (g > 170) & (r < 0.9 * g) & (b < 0.6 * g)
+
+
+# --- shared by the viewer's browser test files (moved here from test_web_browser.py) --------
+
+def ray_offset_px(img: np.ndarray) -> tuple[float, int, int]:
+    """How far the lime line of sight lies from the magenta boresight in a picture:
+    the 90th percentile of the lime pixels' distances to the straight line fitted
+    (principal axis) through the magenta pixels [px], and the two pixel counts."""
+    scene = np.ones(img.shape[:2], bool)
+    scene[-100:, :100] = False     # viser's orientation gizmo (its green axis would pass for lime)
+    scene[:70, 380:] = False       # the folded GUI panel's title bar (a green icon)
+    m = np.argwhere(magenta_mask(img) & scene).astype(float)
+    lime = np.argwhere(lime_mask(img) & scene).astype(float)
+    if len(m) < 2 or len(lime) < 1:
+        return float("inf"), len(m), len(lime)
+    c = m.mean(axis=0)
+    _, _, vt = np.linalg.svd(m - c, full_matrices=False)
+    normal = np.array([-vt[0, 1], vt[0, 0]])
+    return float(np.percentile(np.abs((lime - c) @ normal), 90)), len(m), len(lime)
+
+
+def slider_thumb(page, label: str):
+    """The thumb (role slider) of the GUI slider labelled ``label``: focus it, then press keys."""
+    for_id = page.locator("label", has_text=label).first.get_attribute("for")
+    return page.locator(f'[id="{for_id}"] [role="slider"]')
+
+
+def dock(page, minimized: bool, probe: str = "S offset [m]") -> None:
+    """Fold the GUI panel away (or bring it back) and wait until it has."""
+    control = page.get_by_text(probe).first
+    if minimized == (not control.is_visible()):
+        return
+    page.locator('[data-dock-minimize]').first.dispatch_event("click")
+    control.wait_for(state="hidden" if minimized else "visible", timeout=20_000)
+    wait_frames(page, 2)

@@ -79,8 +79,6 @@ class Viewer:
         #: without a token on an interface other machines reach, nobody may change anything
         self.readonly = self.token is None and not access.is_loopback(host)
         self.state = ViewerState(scenario, playing=autoplay, platform=platform)   # None: the opening scene
-        self.series = SeriesStore()   # the computed series the frames index (web/model.py)
-        self._series = None
         self.server = viser.ViserServer(host=host, port=port, label="tacan-platform viewer", verbose=verbose)
         if port != 0 and self.server.get_port() != port:
             taken = self.server.get_port()
@@ -98,6 +96,8 @@ class Viewer:
         self._errors_log = access.RateLimitedLog(log)
         cfg = self.state.config
         self._render_lock = threading.RLock()
+        self.series = SeriesStore()   # the computed series the frames index (web/model.py)
+        self._series = None
         self.scene = Scene(self.server, cfg.mast, _rest_height(cfg))
         self.sea_surface = SeaSurface(self.server, self.scene)   # the irregular sea's wave field (web/sea.py)
         self.cameras = CameraRig(self.server)
