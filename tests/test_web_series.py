@@ -395,3 +395,12 @@ def test_error_chart_shows_the_thresholds_and_the_availability(slow_series):
     p.update(ideal, 5.0)
     assert "availability 100.00 %" in p.availability.content and "inhibit off" in p.availability.content
     assert p.error.scales["y"]["range"][1] == 1.0 and np.all(p.error.data[2] == 0.5)
+
+
+def test_unknown_names_are_one_line_not_a_traceback():
+    from web.viewer import run_viewer
+
+    with pytest.raises(SystemExit, match="platform: unknown name 'turbo'; known: ideal"):
+        run_viewer("127.0.0.1", 0, None, "turbo")
+    with pytest.raises(SystemExit, match="scenario: unknown name 'nope'"):
+        run_viewer("127.0.0.1", 0, "nope")

@@ -279,6 +279,8 @@ def run_viewer(host: str = "127.0.0.1", port: int = 8080, scenario: str | None =
         viewer = start_viewer(host=host, port=port, scenario=scenario, platform=platform)
     except ViewerError as exc:
         raise SystemExit(f"tacan viewer: {exc}") from None
+    except KeyError as exc:   # an unknown scenario or platform name (the message lists the known ones)
+        raise SystemExit(f"tacan viewer: {exc.args[0] if exc.args else exc}") from None
     shown = platform or (DEFAULT_PLATFORM if scenario is None else
                          "ideal" if is_ideal(viewer.state.config) else "the preset's own")
     print(f"tacan viewer: {viewer.describe()}  (scenario {viewer.state.config.name}, platform {shown}; "
