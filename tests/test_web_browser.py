@@ -43,6 +43,8 @@ from web.viewer import start_viewer  # noqa: E402
 #: rays that coincide: 90 % of the lime pixels within this distance of the magenta ray [px]
 RAY_TOLERANCE_PX = 3.0
 PLAYING_SAMPLES = 5
+#: how far [s of scenario time] the tab's reported camera may lag the server's frames
+CAMERA_LAG_S = 4.0
 
 
 @pytest.fixture(scope="module")
@@ -198,13 +200,22 @@ def test_close_up_camera_keeps_the_gimbal_while_playing(viewer, page):
     try:
         samples = _samples_while_playing(viewer, page, 4, "close-up-playing")
         for t, img in samples:
-            with viewer.holding_frame() as (frame, _cfg):
+            with viewer.holding_frame() as (frame, cfg):
                 sea_z = frame.heave
                 f = frame.poses.platform_centre
+            look_at = np.asarray(client.camera.look_at)
             n = int(np.count_nonzero(_gimbal_mask(img)))
-            assert n > 300, (t, n, client.camera.position, client.camera.look_at, f, sea_z)
+            assert n > 300, (t, n, client.camera.position, look_at, f, sea_z)
             assert client.camera.position[2] < sea_z - MIN_ABOVE_SEA_M + 0.5, (t, client.camera.position, sea_z)
-            assert np.linalg.norm(np.asarray(client.camera.look_at) - f) < 10.0, (t, client.camera.look_at, f)
+            # The tab reports its camera back over the websocket, so its look-at belongs to
+            # an earlier frame than the server's latest; the ship makes 7.7 m/s. Compare it
+            # with f over the last CAMERA_LAG_S of scenario time: the closest must be on f.
+            # (Read after the screenshot, both are later than t.)
+            series, t_frame = viewer.series.get(cfg), frame.t
+            past = [evaluate(series, tp).poses.platform_centre
+                    for tp in np.linspace(max(0.0, t_frame - CAMERA_LAG_S), t_frame, 41)]
+            miss = min(float(np.linalg.norm(look_at - fp)) for fp in past)
+            assert miss < 5.0, (t, t_frame, look_at, f, miss)
     finally:
         viewer.pause()
         viewer.controls.scenario.value = "paper-case-1"
