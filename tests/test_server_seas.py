@@ -123,3 +123,82 @@ def test_irregular_presets_round_trip_and_override():
     assert d.json()["parameters"]["motion"]["pitch"] is None
     e = run({"scenario": "paper-case-1", "duration_s": 1, "motion": {"kind": "irregular", "sea_state": 4}})
     assert e.status_code == 200, e.text
+
+
+@pytest.mark.parametrize("motion,field", [
+    ({"kind": "irregular"}, "hs_m"),
+    ({"kind": "irregular", "hs_m": 3.0}, "tp_s"),
+    ({"kind": "irregular", "tp_s": 8.0}, "hs_m"),
+])
+def test_an_incomplete_sea_says_what_to_give(motion, field):
+    """Neither a sea state nor both Hs and Tp: one error, on the missing one, saying what to
+    give, not a core error about a null period."""
+    r = run({**FULL, "motion": motion})
+    assert r.status_code == 422, r.text
+    assert r.json()["detail"] == [{"type": "value_error", "loc": ["body", "motion", field],
+                                   "msg": f"motion.{field}: give sea_state, or hs_m and tp_s"}]
+
+
+def test_pierson_moskowitz_is_jonswap_with_gamma_one():
+    """DNV-RP-C205: the JONSWAP spectrum with γ = 1 reduces to the Pierson-Moskowitz
+    spectrum, so the two wire forms give the same series; γ = 1 (or null) is the only γ
+    accepted with pierson-moskowitz, and any other is refused by name."""
+    sea = {"kind": "irregular", "hs_m": 4.0, "tp_s": 8.0, "wave_heading_deg": 90, "vessel": "frigate"}
+    jon = run({**FULL, "motion": {**sea, "spectrum": "jonswap", "gamma": 1.0}})
+    assert jon.status_code == 200, jon.text
+    for gamma in ({}, {"gamma": None}, {"gamma": 1.0}):
+        pm = run({**FULL, "motion": {**sea, "spectrum": "pierson-moskowitz", **gamma}})
+        assert pm.status_code == 200, pm.text
+        assert pm.json()["parameters"]["motion"]["spectrum"] == "pierson-moskowitz"
+        for name, col in jon.json()["columns"].items():
+            np.testing.assert_allclose(pm.json()["columns"][name], col, rtol=1e-12, atol=1e-12,
+                                       err_msg=name)
+    bad = run({**FULL, "motion": {**sea, "spectrum": "pierson-moskowitz", "gamma": 3.3}})
+    assert bad.status_code == 422
+    assert bad.json()["detail"] == [{"type": "value_error", "loc": ["body", "motion", "gamma"],
+                                     "msg": "motion.gamma: must be 1 (or null) for pierson-moskowitz, got 3.3"}]
+
+
+def test_a_sea_off_the_table_is_written_with_its_own_hs_and_tp():
+    """A core sea that keeps its sea-state number but not the table's Hs (a preset's sea
+    with Hs overridden) is written with hs_m and tp_s and no sea_state, which reads back
+    as the same spectrum; a vessel that is not one of GET /vessels has no wire form."""
+    from server import convert, schemas
+
+    spec = dataclasses.replace(waves.sea_state(6), hs=4.0)
+    m = waves.IrregularMotion(spec, "frigate", 2.0, 5.0, seed=2)
+    wire = convert.motion_to_wire(m)
+    assert (wire["sea_state"], wire["hs_m"], wire["tp_s"]) == (None, 4.0, waves.SEA_STATES[6][1])
+    back = convert.motion_to_core(schemas.IrregularMotionIn.model_validate(wire), 5.0).spectrum
+    assert (back.hs, back.tp, back.gamma, back.kind) == (spec.hs, spec.tp, spec.gamma, spec.kind)
+    peaked = waves.sea_state(5, gamma=3.3)                 # the DNV rule gives 1 at sea state 5
+    wire = convert.motion_to_wire(waves.IrregularMotion(peaked, "frigate", 2.0, 5.0))
+    assert (wire["sea_state"], wire["hs_m"], wire["gamma"]) == (5, None, 3.3)
+    back = convert.motion_to_core(schemas.IrregularMotionIn.model_validate(wire), 5.0).spectrum
+    assert (back.hs, back.tp, back.gamma) == (*waves.SEA_STATES[5], 3.3)
+    own = dataclasses.replace(waves.vessel("frigate"), name="my-ship")
+    with pytest.raises(ValueError) as err:
+        convert.motion_to_wire(waves.IrregularMotion(spec, own, 2.0, 5.0))
+    assert str(err.value) == "motion.vessel: 'my-ship' is not a named vessel"
+
+
+@pytest.mark.parametrize("t_s, ok", [
+    ([0.0, 1.9], True),             # exactly the first and the last sample time: 0 and 2 - 1/10
+    ([-1.0, 3.0], True),
+    ([0.0, 1.89], False),
+    ([0.01, 5.0], False),
+])
+def test_a_record_must_cover_every_sample_time(t_s, ok):
+    """duration 2 s at 10 Hz samples t = 0 ... 1.9 s: a record covering them is replayed,
+    one that starts after 0 or ends before 1.9 s is refused on duration_s, saying both."""
+    body = {**FULL, "duration_s": 2, "rate_hz": 10,
+            "motion": {"kind": "recorded", "t_s": t_s, "roll_deg": [0, 1], "pitch_deg": [0, 0],
+                       "yaw_deg": [0, 0]}}
+    r = run(body)
+    if ok:
+        assert r.status_code == 200, r.text
+        return
+    assert r.status_code == 422, r.text
+    assert r.json()["detail"] == [{"type": "value_error", "loc": ["body", "duration_s"],
+                                   "msg": f"the recorded motion covers {t_s[0]:g} to "
+                                          f"{t_s[1]:g} s; the simulation needs 0 to 1.9 s"}]
