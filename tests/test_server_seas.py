@@ -180,6 +180,9 @@ def test_a_sea_off_the_table_is_written_with_its_own_hs_and_tp():
     with pytest.raises(ValueError) as err:
         convert.motion_to_wire(waves.IrregularMotion(spec, own, 2.0, 5.0))
     assert str(err.value) == "motion.vessel: 'my-ship' is not a named vessel"
+    with pytest.raises(TypeError) as err:
+        convert.motion_to_wire(core.ShipTrack())
+    assert str(err.value) == "no wire form for a ShipTrack"
 
 
 @pytest.mark.parametrize("t_s, ok", [
@@ -202,3 +205,56 @@ def test_a_record_must_cover_every_sample_time(t_s, ok):
     assert r.json()["detail"] == [{"type": "value_error", "loc": ["body", "duration_s"],
                                    "msg": f"the recorded motion covers {t_s[0]:g} to "
                                           f"{t_s[1]:g} s; the simulation needs 0 to 1.9 s"}]
+
+
+@pytest.mark.parametrize("motion, field, counts", [
+    ({"roll_deg": [0, 1, 2]}, "roll_deg", (3, 2)),
+    ({"heave_m": [1]}, "heave_m", (1, 2)),
+])
+def test_a_record_column_of_the_wrong_length_is_named(motion, field, counts):
+    base = {"kind": "recorded", "t_s": [0, 5], "roll_deg": [0, 1], "pitch_deg": [0, 1], "yaw_deg": [0, 1]}
+    r = run({**FULL, "motion": {**base, **motion}})
+    assert r.status_code == 422, r.text
+    assert r.json()["detail"] == [{"type": "value_error", "loc": ["body", "motion", field],
+                                   "msg": f"motion.{field}: has {counts[0]} samples, t_s has {counts[1]}"}]
+
+
+def test_irregular_components_reach_the_core():
+    """The wiring of ``components`` (not the default 200): the wire series equals the core
+    motion built with the same number of wave components."""
+    body = {**FULL, "motion": {"kind": "irregular", "hs_m": 4.0, "tp_s": 8.0, "gamma": 3.3,
+                               "wave_heading_deg": 90, "vessel": "frigate", "seed": 3, "components": 40}}
+    r = run(body)
+    assert r.status_code == 200, r.text
+    m = waves.IrregularMotion(waves.jonswap(4.0, 8.0, 3.3), "frigate", math.pi / 2, 7.7, seed=3,
+                              components=40)
+    roll = np.degrees(m.attitude(np.arange(100) / 25.0)[0])
+    np.testing.assert_allclose(r.json()["columns"]["roll_deg"], roll, rtol=1e-9, atol=1e-12)
+    assert r.json()["parameters"]["motion"]["components"] == 40
+
+
+def test_a_recorded_translation_moves_the_ship():
+    """Constant surge, sway and heave on heading 0 at 7.7 m/s: h = (7.7 t + surge, sway,
+    heave) (heading axes are north, east, down)."""
+    m = {"kind": "recorded", "t_s": [0, 5], "roll_deg": [0, 0], "pitch_deg": [0, 0], "yaw_deg": [0, 0],
+         "surge_m": [1.5, 1.5], "sway_m": [-0.5, -0.5], "heave_m": [0.25, 0.25]}
+    r = run({**FULL, "motion": m})
+    assert r.status_code == 200, r.text
+    c = r.json()["columns"]
+    t = np.array(c["t_s"])
+    np.testing.assert_allclose(c["h_x_m"], 7.7 * t + 1.5, rtol=1e-12)
+    np.testing.assert_allclose(c["h_y_m"], -0.5, rtol=1e-12)
+    np.testing.assert_allclose(c["h_z_m"], 0.25, rtol=1e-12)
+
+
+@pytest.mark.parametrize("sea", [{"sea_state": 6}, {"sea_state": 4, "gamma": 2.0},
+                                 {"hs_m": 2.5, "tp_s": 7.0, "spectrum": "pierson-moskowitz", "gamma": 1.0}])
+def test_a_wire_sea_reads_back_as_itself(sea):
+    """wire -> core -> wire gives the same irregular motion (a sea state stays a sea state)."""
+    from server import convert, schemas
+
+    wire = {"kind": "irregular", "sea_state": None, "spectrum": "jonswap", "hs_m": None, "tp_s": None,
+            "gamma": None, "wave_heading_deg": 30.0, "spreading_s": 4.0, "vessel": "s175", "seed": 5,
+            "components": 60, **sea}
+    core_motion = convert.motion_to_core(schemas.IrregularMotionIn.model_validate(wire), 3.0)
+    assert convert.motion_to_wire(core_motion) == pytest.approx(wire)
