@@ -204,3 +204,59 @@ def test_servo_settings_forms():
     np.testing.assert_array_equal(both["travel"], [True] * 3)
     edge = Servo(natural_frequency=1.0, travel=(-math.pi, math.pi)).axes   # the ends are allowed
     np.testing.assert_array_equal(edge["hi"], [math.pi] * 3)
+
+
+def test_closed_loop_response_is_scipy_freqs():
+    """H(s) = (ωn² + 2ζωn kf s) / (s² + 2ζωn s + ωn²) at s = jω, complex (phase too),
+    against scipy.signal.freqs, with and without feed-forward, per axis."""
+    import scipy.signal
+
+    wn, zeta = np.array([2.0, 5.0, 9.0]), np.array([0.7, 0.3, 1.1])
+    omega = np.array([0.1, 1.0, 3.0, 7.0, 20.0])
+    for ff in (True, False):
+        got = Servo(natural_frequency=tuple(wn), damping=tuple(zeta), feedforward=ff).response(omega)
+        assert got.shape == (5, 3)
+        for j in range(3):
+            num = [2 * zeta[j] * wn[j] * ff, wn[j] ** 2]
+            _, want = scipy.signal.freqs(num, [1.0, 2 * zeta[j] * wn[j], wn[j] ** 2], worN=omega)
+            np.testing.assert_allclose(got[:, j], want, rtol=1e-12)
+
+
+def test_update_rate_without_latency_holds_too():
+    """10 Hz updates, no latency, 100 Hz samples: the sensed roll is the roll at j / 10,
+    j = floor(10 t), held between updates."""
+    motion = HarmonicMotion(roll=Harmonic(0.2, 5.3))
+    res = simulate(LEVEL, ShipTrack(), motion, ABEAM, 2.0, 100.0, sensor=Sensor(update_rate=10.0))
+    j = np.floor(res.t * 10.0 + 1e-9)
+    np.testing.assert_allclose(res.sensed[:, 0], 0.2 * np.sin(2 * np.pi * (j / 10.0) / 5.3),
+                               rtol=1e-12, atol=1e-15)
+
+
+@pytest.mark.parametrize("kw, field", [
+    ({"off_above": 0.0}, "inhibit.off_above"),
+    ({"off_above": -0.01, "on_below": -0.02}, "inhibit.off_above"),
+    ({"on_below": 0.0}, "inhibit.on_below"),
+    ({"on_below": -1e-3}, "inhibit.on_below"),
+])
+def test_inhibit_thresholds_must_be_positive(kw, field):
+    with pytest.raises(InputError) as err:
+        Inhibit(**kw)
+    assert err.value.field == field
+
+
+def test_platform_presets_by_name():
+    from tacan_core.platforms import PLATFORMS, get_platform
+
+    assert get_platform("marine-vsat") is PLATFORMS["marine-vsat"]
+    with pytest.raises(KeyError) as err:
+        get_platform("yacht")
+    assert err.value.args[0] == "platform: unknown name 'yacht'; known: ideal, marine-vsat, heavy-tacan"
+
+
+def test_sensor_settings_are_stored_as_python_floats():
+    """0-d arrays and integers are stored as floats (a frozen settings record that prints,
+    compares and serialises as numbers)."""
+    s = Sensor(latency=np.array(0.01), heading_error=np.array(0.002), update_rate=np.array(50))
+    assert (s.latency, s.heading_error, s.update_rate) == (0.01, 0.002, 50.0)
+    assert all(type(v) is float for v in (s.latency, s.heading_error, s.update_rate))
+    assert all(type(v) is float for v in (*s.noise, *s.bias))
