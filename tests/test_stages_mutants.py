@@ -53,6 +53,9 @@ def test_summary_of_a_hand_made_block():
     assert s.availability == pytest.approx(0.88, rel=1e-15)
     assert s.interruptions == 3                       # at 0 (was transmitting), 10 and 50
     assert summarise(err, twist, tx, rate, acc, crate, cacc, was_transmitting=False).interruptions == 2
+    # the flags as 0/1 floats (a transmitting column read back from a CSV): the same counts
+    again = summarise(err, twist, tx.astype(float), rate, acc, crate, cacc)
+    assert (again.availability, again.interruptions) == (s.availability, 3)
     for got, scale in ((s.peak_rate, 1.0), (s.peak_acceleration, 10.0),
                        (s.peak_commanded_rate, 100.0), (s.peak_commanded_acceleration, 1000.0)):
         assert got == pytest.approx({"alpha": 3.0 * scale, "gamma": 2.0 * scale, "beta": 0.5 * scale},
