@@ -390,3 +390,13 @@ def test_geodetic_scene_is_exactly_pointed(lat, lon, course, t, dist, az, alt, r
     s = core.sight(track, target, t, sol.true_platform_centre)
     los = np.asarray(sol.line_of_sight)
     assert float(s.elevation) == pytest.approx(math.atan2(-los[2], math.hypot(los[0], los[1])), abs=1e-12)
+
+
+def test_flat_earth_sight_has_a_horizon_flag_per_sample():
+    """On a flat earth nothing is below the horizon: one False per antenna position."""
+    p = geodesy.place((0.0, 0.0, 0.0), target_ned=np.array([10_000.0, 0.0, -500.0]), earth="flat",
+                      origin=(0.0, 0.0, 0.0))
+    antenna = np.zeros((4, 3))
+    s = geodesy.sight(p, antenna)
+    assert np.shape(s.below_horizon) == (4,) and not np.any(s.below_horizon)
+    np.testing.assert_allclose(s.range, math.hypot(10_000.0, 500.0), rtol=1e-12)

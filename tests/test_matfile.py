@@ -98,3 +98,10 @@ def test_bad_files_name_the_field(tmp_path):
         read_mat(tmp_path / "cut.mat")
     with pytest.raises(InputError, match="cannot read"):
         read_mat(tmp_path / "missing.mat")
+
+
+def test_a_char_matrix_of_several_rows_reads_as_scipy_reads_it(tmp_path):
+    path = tmp_path / "c.mat"
+    scipy_io.savemat(path, {"names": np.array(["supply", "frigat"])})
+    theirs = scipy_io.loadmat(path, squeeze_me=True)["names"]
+    assert read_mat(path)["names"] == [str(x) for x in theirs] == ["supply", "frigat"]

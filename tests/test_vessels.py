@@ -171,3 +171,14 @@ def test_run_time_needs_no_scipy():
             "assert not [k for k in sys.modules if k.split('.')[0] == 'scipy'], 'scipy imported'")
     subprocess.run([sys.executable, "-c", code, str(SUPPLY_MAT)], check=True, timeout=120,
                    cwd=Path(__file__).resolve().parents[1])
+
+
+@pytest.mark.parametrize("zeta", [0.0, -0.05])
+def test_parametric_vessel_roll_damping_must_be_positive(zeta):
+    import dataclasses
+
+    from tacan_core.vessels import vessel
+
+    with pytest.raises(InputError) as err:
+        dataclasses.replace(vessel("frigate"), roll_damping=zeta)
+    assert err.value.field == "vessel.roll_damping"

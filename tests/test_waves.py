@@ -325,3 +325,24 @@ def test_recorded_csv_errors(tmp_path, text, field, match):
     with pytest.raises(InputError, match=match) as err:
         waves.RecordedMotion.from_csv(p)
     assert err.value.field == field
+
+
+def test_harmonic_sum_on_an_uneven_grid_is_the_direct_sum():
+    """5 000 times (above the blocked path's threshold) that are not an even grid: the sum
+    is Re Σ c e^{iωt} summed directly, not the uniform-grid recurrence."""
+    rng = np.random.default_rng(5)
+    t = np.sort(rng.uniform(0.0, 300.0, 5000))
+    omega = np.linspace(0.3, 1.8, 40)
+    coeff = rng.normal(size=(2, 40)) + 1j * rng.normal(size=(2, 40))
+    want = np.array([[sum((c * np.exp(1j * w * tk)).real for c, w in zip(row, omega)) for tk in t[:50]]
+                     for row in coeff])
+    got = waves.harmonic_sum(coeff, omega, t)
+    np.testing.assert_allclose(got[:, :50], want, rtol=1e-9, atol=1e-9 * np.abs(coeff).sum())
+    direct = (coeff @ np.exp(1j * np.outer(omega, t))).real
+    np.testing.assert_allclose(got, direct, rtol=1e-9, atol=1e-9 * np.abs(coeff).sum())
+
+
+def test_irregular_motion_refuses_what_is_not_a_vessel():
+    with pytest.raises(InputError) as err:
+        waves.IrregularMotion(waves.sea_state(5), 3, 0.0, 0.0)
+    assert str(err.value) == "vessel: expected a Vessel or a name, got int"
