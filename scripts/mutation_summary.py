@@ -1,7 +1,8 @@
 """Per-module table of the last mutmut run (scripts/mutation --summary).
 
 Reads mutmut's result files (mutants/**/*.py.meta) and the equivalent mutants listed in
-docs/testing.md (backquoted names ending in ``__mutmut_<n>``), and the fresh-process
+docs/testing.md (backquoted names ending in ``__mutmut_<n>`` in its section "Equivalent
+mutants"; survivors named elsewhere in the file are not equivalent), and the fresh-process
 reruns of scripts/mutation_fresh.py (a survivor killed there counts as killed; column
 "fresh"). The score of a module is killed / (tested - equivalent); a mutant no test
 covers counts as a survivor. Where only a seeded random sample of a module's slowest
@@ -26,7 +27,12 @@ def equivalents() -> set[str]:
     doc = ROOT / "docs" / "testing.md"
     if not doc.exists():
         return set()
-    names = re.findall(r"`([\w.ǁ]+__mutmut_\d+)`", doc.read_text(encoding="utf-8"))
+    text = doc.read_text(encoding="utf-8")
+    # only the section of equivalent mutants: survivors named elsewhere are not equivalent
+    start = text.find("### Equivalent mutants")
+    end = text.find("Not equivalent, and not measured", start)
+    section = text[start:end if end >= 0 else len(text)] if start >= 0 else ""
+    names = re.findall(r"`([\w.ǁ]+__mutmut_\d+)`", section)
     return set(names)
 
 

@@ -400,3 +400,10 @@ def test_flat_earth_sight_has_a_horizon_flag_per_sample():
     s = geodesy.sight(p, antenna)
     assert np.shape(s.below_horizon) == (4,) and not np.any(s.below_horizon)
     np.testing.assert_allclose(s.range, math.hypot(10_000.0, 500.0), rtol=1e-12)
+
+
+def test_waypoint_track_times_must_be_numbers():
+    track = WaypointTrack([(0.0, 0.0), (0.01, 0.0)], speed=10.0)
+    with pytest.raises(core.InputError) as err:
+        track.geodetic([0.0, float("nan")])
+    assert err.value.field == "t"
