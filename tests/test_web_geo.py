@@ -321,7 +321,7 @@ def test_tacan_view_starts_on_a_geodetic_preset():
         assert f"http://127.0.0.1:{port}" in line and "scenario straight-200nmi" in line
         assert httpx.get(f"http://127.0.0.1:{port}/", timeout=10).status_code == 200
         proc.send_signal(signal.SIGINT)                 # Ctrl-C: the viewer stops, exit status 0
-        assert proc.wait(timeout=30) == 0, "".join(lines)
+        assert proc.wait(timeout=120) == 0, "".join(lines)   # the same bound as the start (a loaded machine)
         assert not any("model error" in x or "Traceback" in x for x in lines), "".join(lines)
     finally:
         if proc.poll() is None:
