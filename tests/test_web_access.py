@@ -322,3 +322,24 @@ def test_error_flood_in_the_render_loop_is_one_line(viewer, caplog, monkeypatch)
     wait_until(lambda: "model error" not in (viewer.render_now() and viewer.controls.readout.content),
                what="readout recovered")
     assert np.isfinite(viewer.frame.poses.range)
+
+
+class _Referent:
+    pass
+
+
+def test_finding_the_websocket_server_passes_over_dead_weak_proxies():
+    """gc.get_objects() can hand back a weak proxy whose referent has gone, and isinstance()
+    on it raises ReferenceError: that made a viewer's start fail at random in the full suite.
+    The search passes over such proxies."""
+    import gc
+    import weakref
+
+    from web import access as web_access
+
+    referent = _Referent()
+    holder = [weakref.proxy(referent), weakref.proxy(lambda: None)]   # a proxy and a callable proxy
+    del referent
+    gc.collect()
+    assert web_access._find_websockets_server(object()) is None
+    assert len(holder) == 2

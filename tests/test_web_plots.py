@@ -9,18 +9,18 @@ import pytest
 
 import tacan_core as core
 from web import plots
-from web.model import evaluate_window
+from web.model import compute_series
 
 
 @pytest.mark.parametrize("t_end", [10.0, 25.0, 50.0])
 def test_alpha_chart_is_continuous_where_alpha_wraps(t_end):
     """frigate-ss5-helo: the helicopter astern puts α at ±180°; the wrapped series jumps
     by ~360° (checked, so this case exercises the unwrap), the plotted one does not."""
-    sc = core.get_scenario("frigate-ss5-helo")
-    _, sol = evaluate_window(sc, t_end, plots.WINDOW_S, plots.SAMPLES)
-    wrapped = np.degrees(np.asarray(sol.alpha))
+    series = compute_series(core.get_scenario("frigate-ss5-helo"))
+    alpha = series.result.achieved[series.window(t_end, plots.WINDOW_S), 0]   # what the chart plots
+    wrapped = np.degrees(alpha)
     assert np.max(np.abs(np.diff(wrapped))) > 300.0
-    shown = plots.continuous_deg(sol.alpha)
+    shown = plots.continuous_deg(alpha)
     assert np.max(np.abs(np.diff(shown))) < 10.0
     # the same angles, whole turns apart, and the last one is what the readout shows
     turns = (shown - wrapped) / 360.0

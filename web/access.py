@@ -36,6 +36,7 @@ import logging
 import threading
 import time
 import urllib.parse
+import weakref
 from dataclasses import dataclass
 from typing import Any, Callable
 
@@ -201,10 +202,17 @@ def _is_ws(request) -> bool:
     return any(v.lower() == "websocket" for v in values)
 
 
+_WEAK_PROXIES = (weakref.ProxyType, weakref.CallableProxyType)
+
+
 def _find_websockets_server(websock_server) -> Any:
     """The ``websockets.asyncio.server.Server`` that serves viser's ``WebsockServer``
     (its connection handler is a closure over that object)."""
     for obj in gc.get_objects():
+        # a weak proxy whose referent is gone raises ReferenceError on isinstance(); type()
+        # does not look through it
+        if type(obj) in _WEAK_PROXIES:
+            continue
         if isinstance(obj, websockets.asyncio.server.Server):
             for cell in getattr(obj.handler, "__closure__", None) or ():
                 try:

@@ -122,12 +122,6 @@ def evaluate(source, t: float) -> Frame:
                  pointing_error=float(sol.pointing_error))
 
 
-def evaluate_window(config: Config, t_end: float, span: float, samples: int):
-    """The gimbal angles and pointing error over ``[t_end - span, t_end]`` (vectorised)."""
-    t = np.linspace(max(0.0, t_end - span), max(t_end, 1e-6), samples)
-    return t, _solve_at(config, t)[2]
-
-
 def is_ideal(config: Config) -> bool:
     """No sensor, servo or inhibit: the kinematic model alone."""
     return config.sensor is None and config.servo is None and config.inhibit is None
