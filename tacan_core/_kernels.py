@@ -23,10 +23,12 @@ import inspect
 import math
 import os
 import threading
+import warnings
 
 import numpy as np
 from numba import njit, types
 from numba.core import imputils
+from numba.core.errors import UnsupportedBytecodeError
 from numba.extending import (NativeValue, models, overload_attribute, overload_method,
                              register_jitable, register_model, typeof_impl, unbox)
 
@@ -402,17 +404,51 @@ def _check_compiled_sources(kernel) -> None:
         pass                                  # a read-only cache: compiled each process
 
 
+def _realise_arrays(lever_arm, pos, heading, roll, pitch, yaw, target, angles, err, twist, rng,
+                    bore, los, f_true):
+    """``realisation.realise_sample`` on whole arrays (numpy, ``_xp.ARRAY``): the same
+    functions as the kernel, vectorised, the same arguments as :func:`_realise_run`. Used
+    only where numba cannot compile those functions (see :func:`realise_run`)."""
+    e, tw, r, b, l, f = realisation.realise_sample(
+        _xp.ARRAY, _Arm(lever_arm), tuple(pos[:, i] for i in range(3)), heading,
+        (roll, pitch, yaw), tuple(target[:, i] for i in range(3)),
+        angles[:, 0], angles[:, 1], angles[:, 2])
+    err[:], twist[:], rng[:] = e, tw, r
+    for i in range(3):
+        bore[i], los[i], f_true[i] = b[i], l[i], f[i]
+
+
+#: Why the kernel could not be compiled (None: it is compiled, or not tried yet).
+realise_unavailable: str | None = None
+
+
 def realise_run(*args) -> None:
-    """Run the realisation kernel (compiled or loaded on the first call)."""
-    global _realise_ready
+    """Run the realisation kernel (compiled or loaded on the first call).
+
+    When numba cannot compile the functions the kernel composes because they are no longer
+    plain functions (mutmut, ``scripts/mutation``, wraps each one in a trampoline whose
+    bytecode numba does not support), the same functions run on whole numpy arrays
+    instead (:func:`_realise_arrays`: equal to a few ulp, slower), with one warning.
+    """
+    global _realise_ready, realise_unavailable
     if not _realise_ready:
         with _realise_lock:                   # the first calls may come from several threads
-            if not _realise_ready:
+            if not _realise_ready and realise_unavailable is None:
                 _check_compiled_sources(_realise_dispatcher)
-                _realise_dispatcher.compile(_REALISE_SIGNATURE)
-                _realise_dispatcher.disable_compile()
-                _realise_ready = True
-    _realise_dispatcher(*args)
+                try:
+                    _realise_dispatcher.compile(_REALISE_SIGNATURE)
+                except UnsupportedBytecodeError as exc:
+                    realise_unavailable = str(exc).splitlines()[0]
+                    warnings.warn("tacan_core: the realisation kernel cannot be compiled "
+                                  f"({realise_unavailable}); using numpy arrays instead",
+                                  RuntimeWarning, stacklevel=2)
+                else:
+                    _realise_dispatcher.disable_compile()
+                    _realise_ready = True
+    if _realise_ready:
+        _realise_dispatcher(*args)
+    else:
+        _realise_arrays(*args)
 
 
 def warm_up() -> None:

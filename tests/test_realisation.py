@@ -159,3 +159,58 @@ def test_a_changed_source_file_empties_the_realisation_kernel_cache(monkeypatch,
     monkeypatch.setattr(_kernels, "_sources_digest", lambda: "another digest")
     _kernels._check_compiled_sources(FakeKernel())
     assert flushed == [True] and stamp.read_text() == "another digest"
+
+
+def _kernel_args(n, seed):
+    rs = np.random.default_rng(seed)
+    inputs = [(1.0, -2.0, 3.0), rs.normal(size=(n, 3)) * 50.0, *(rs.normal(size=n) for _ in range(4)),
+              rs.normal(size=(n, 3)) * 1e4, rs.normal(size=(n, 3))]
+    outputs = [np.empty(n), np.empty(n), np.empty(n), np.empty((3, n)), np.empty((3, n)), np.empty((3, n))]
+    return inputs, outputs
+
+
+def test_the_numpy_fallback_equals_the_kernel():
+    """``_realise_arrays`` (the same functions on whole numpy arrays) against the compiled
+    kernel: pointing error, twist, range, boresight, line of sight, platform centre."""
+    from tacan_core import _kernels
+
+    inputs, kernel_out = _kernel_args(700, 5)
+    arrays_out = [x.copy() for x in kernel_out]
+    _kernels.realise_run(*inputs, *kernel_out)
+    _kernels._realise_arrays(*inputs, *arrays_out)
+    for got, want in zip(arrays_out, kernel_out):
+        np.testing.assert_allclose(got, want, rtol=1e-13, atol=1e-13)
+
+
+def test_an_uncompilable_kernel_falls_back_to_numpy_with_a_warning(monkeypatch):
+    """mutmut wraps every function in a trampoline numba cannot compile (scripts/mutation);
+    the realisation then runs on numpy arrays, says so once, and gives the same numbers."""
+    from numba.core.errors import UnsupportedBytecodeError
+
+    from tacan_core import _kernels
+
+    class Uncompilable:
+        class _cache:
+            cache_path = ""
+
+        def compile(self, signature):
+            raise UnsupportedBytecodeError("Use of unsupported opcode (DICT_MERGE) found")
+
+    inputs, kernel_out = _kernel_args(300, 6)
+    _kernels.realise_run(*inputs, *kernel_out)               # the real kernel
+    monkeypatch.setattr(_kernels, "_realise_dispatcher", Uncompilable())
+    monkeypatch.setattr(_kernels, "_realise_ready", False)
+    monkeypatch.setattr(_kernels, "realise_unavailable", None)
+    fallback_out = [x.copy() * np.nan for x in kernel_out]
+    with pytest.warns(RuntimeWarning, match="cannot be compiled.*DICT_MERGE"):
+        _kernels.realise_run(*inputs, *fallback_out)
+    assert "DICT_MERGE" in _kernels.realise_unavailable
+    for got, want in zip(fallback_out, kernel_out):
+        np.testing.assert_allclose(got, want, rtol=1e-13, atol=1e-13)
+    again = [x * np.nan for x in kernel_out]
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")                      # no second warning, no second try
+        _kernels.realise_run(*inputs, *again)
+    np.testing.assert_array_equal(again[0], fallback_out[0])
