@@ -3,6 +3,7 @@ scipy's Rotation (active rotations, composed in the opposite order to the passiv
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -73,9 +74,16 @@ def test_realised_angles_off_the_command_match_scipy(roll, pitch, kc_error):
         assert float(view.elevation) == pytest.approx(se, abs=1e-12)
         assert float(view.antenna_azimuth) == pytest.approx(math.atan2(in_ant[1], in_ant[0]),
                                                             abs=1e-12)
-        tb = math.atan2(sol.line_of_sight[1], sol.line_of_sight[0]) % (2 * math.pi)
+        assert float(view.antenna_elevation) == pytest.approx(
+            math.atan2(-in_ant[2], math.hypot(in_ant[0], in_ant[1])), abs=1e-12)
+        los = np.asarray(sol.line_of_sight)
+        tb = math.atan2(los[1], los[0]) % (2 * math.pi)
+        te = math.atan2(-los[2], math.hypot(los[0], los[1]))
+        assert float(view.true_bearing) == pytest.approx(tb, abs=1e-12)
+        assert float(view.true_elevation) == pytest.approx(te, abs=1e-12)
         err = (sb - tb + math.pi) % (2 * math.pi) - math.pi
         assert float(view.bearing_error) == pytest.approx(err, abs=1e-12)
+        assert float(view.elevation_error) == pytest.approx(se - te, abs=1e-12)
 
 
 def test_a_tilted_antenna_gives_a_bearing_error_growing_with_elevation():
@@ -280,3 +288,20 @@ def test_servo_lag_on_roll_gives_the_bearing_error_of_its_tilt(feedforward):
         assert peak == pytest.approx(math.atan(math.tan(e) * math.sin(tilt)), rel=1e-3)
         peaks.append(peak)
     assert peaks[0] < peaks[1] < peaks[2]
+
+
+@pytest.mark.parametrize("field", ["ship.heading", "ship.roll", "command_heading", "line_of_sight"])
+def test_a_non_finite_input_is_an_error_naming_its_field(field):
+    ship = core.ShipState((0.0, 0.0, 0.0), 0.3, 0.1, 0.0, 0.0)
+    sol = core.solve(MAST, ship, _target(1.0, 0.2))
+    los, kc = np.asarray(sol.line_of_sight), 0.3
+    if field == "line_of_sight":
+        los = np.array([np.nan, 0.0, 1.0])
+    elif field == "command_heading":
+        kc = float("inf")
+    else:
+        ship = dataclasses.replace(ship, **{field.split(".")[1]: float("nan")})
+    with pytest.raises(core.InputError) as err:
+        core.aircraft_view(sol.alpha, sol.gamma, sol.beta, ship, los, sol.azimuth, sol.elevation,
+                           command_heading=kc)
+    assert err.value.field == field
