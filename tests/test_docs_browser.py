@@ -4,20 +4,15 @@ opened as ``/docs#token=...``, show the API and run "Try it out" with the token.
 
 from __future__ import annotations
 
-import os
 from urllib.parse import urlparse
 
 import httpx
 import pytest
 
 from server_support import live_server
-from web_support import chromium_missing_reason, launch
+from web_support import launch, require_chromium
 
-_REASON = chromium_missing_reason()
-if _REASON is not None:
-    if os.environ.get("CI"):
-        pytest.fail(f"browser tests cannot run under CI: {_REASON}", pytrace=False)
-    pytest.skip(f"browser tests skipped: {_REASON}", allow_module_level=True)
+require_chromium()
 
 from playwright.sync_api import sync_playwright  # noqa: E402
 

@@ -16,21 +16,16 @@ they fail: CI must run them.
 
 from __future__ import annotations
 
-import os
 import re
 
 import numpy as np
 import pytest
 
-from web_support import (chromium_missing_reason, close_notifications, launch, lime_mask, magenta_mask,
-                         open_viewer_page, ray_offset_px, screenshot, wait_until)
+from web_support import (close_notifications, launch, lime_mask, magenta_mask,
+                         open_viewer_page, ray_offset_px, screenshot, wait_until, require_chromium)
 from web_support import dock as _dock, slider_thumb as _slider_thumb
 
-_REASON = chromium_missing_reason()
-if _REASON is not None:
-    if os.environ.get("CI"):
-        pytest.fail(f"browser tests cannot run under CI: {_REASON}", pytrace=False)
-    pytest.skip(f"browser tests skipped: {_REASON}", allow_module_level=True)
+require_chromium()
 
 from playwright.sync_api import sync_playwright  # noqa: E402
 

@@ -14,19 +14,14 @@ Without /usr/bin/chromium the tests skip, except under CI (env CI set), where th
 
 from __future__ import annotations
 
-import os
 
 import numpy as np
 import pytest
 
-from web_support import (chromium_missing_reason, close_notifications, launch, open_viewer_page, screenshot,
-                         wait_frames, wait_until)
+from web_support import (close_notifications, launch, open_viewer_page, screenshot,
+                         wait_frames, wait_until, require_chromium)
 
-_REASON = chromium_missing_reason()
-if _REASON is not None:
-    if os.environ.get("CI"):
-        pytest.fail(f"browser tests cannot run under CI: {_REASON}", pytrace=False)
-    pytest.skip(f"browser tests skipped: {_REASON}", allow_module_level=True)
+require_chromium()
 
 from playwright.sync_api import sync_playwright  # noqa: E402
 

@@ -37,6 +37,18 @@ def chromium_missing_reason() -> str | None:
     return None
 
 
+def require_chromium() -> None:
+    """Call at the top of a browser-test module: without chromium (or playwright) its tests
+    skip, except under CI (env CI set), where they fail: CI must run them."""
+    import pytest
+
+    reason = chromium_missing_reason()
+    if reason is not None:
+        if os.environ.get("CI"):
+            pytest.fail(f"browser tests cannot run under CI: {reason}", pytrace=False)
+        pytest.skip(f"browser tests skipped: {reason}", allow_module_level=True)
+
+
 def launch(playwright):
     return playwright.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS, headless=True)
 
