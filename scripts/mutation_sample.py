@@ -2,6 +2,9 @@
 sample plan that scripts/mutation_summary.py extrapolates from (mutants/sample-plan.json).
 
 Usage: python scripts/mutation_sample.py MODULE N      (e.g. tacan_core.waves 80)
+       python scripts/mutation_sample.py --every FRACTION MIN
+           every module of the scope: a fraction of its untested mutants, at least MIN
+           (all of a module that has fewer), e.g. ``--every 0.1 30``
 
 Prints the chosen mutant names, one a line, for ``mutmut run <names>``:
 
@@ -16,6 +19,7 @@ with far more mutants than time, the sample's kill rate is the estimate for the 
 from __future__ import annotations
 
 import json
+import math
 import random
 import sys
 from pathlib import Path
@@ -25,7 +29,23 @@ PLAN = ROOT / "mutants" / "sample-plan.json"
 
 
 def main() -> int:
-    module, n = sys.argv[1], int(sys.argv[2])
+    if sys.argv[1] == "--every":
+        fraction, least = float(sys.argv[2]), int(sys.argv[3])
+        names = []
+        for meta in sorted((ROOT / "mutants").glob("**/*.py.meta")):
+            module = str(meta.relative_to(ROOT / "mutants"))[:-len(".py.meta")].replace("/", ".")
+            codes = json.loads(meta.read_text())["exit_code_by_key"]
+            untested = sum(v is None for v in codes.values())
+            if untested:
+                names += sample(module, max(least, math.ceil(fraction * untested)))
+        print("\n".join(names))
+        return 0
+    print("\n".join(sample(sys.argv[1], int(sys.argv[2]))))
+    return 0
+
+
+def sample(module: str, n: int) -> list[str]:
+    """The seeded sample of ``n`` untested mutants of ``module`` (the recorded one if any)."""
     path = module.replace(".", "/")
     codes = json.loads((ROOT / "mutants" / f"{path}.py.meta").read_text())["exit_code_by_key"]
     untested = sorted(k for k, v in codes.items() if v is None)
@@ -39,8 +59,7 @@ def main() -> int:
         before[path] = len(untested)
         plan["names"] = sorted(names | set(chosen))
         PLAN.write_text(json.dumps(plan, indent=0, sort_keys=True))
-    print("\n".join(chosen))
-    return 0
+    return chosen
 
 
 if __name__ == "__main__":

@@ -34,8 +34,16 @@ SMALL = {"name": "small", "block_runs": 3,
 
 @pytest.fixture(scope="module")
 def client():
-    """A real LocalCluster: 2 worker processes, one thread each."""
-    with engine.local_cluster(2) as cluster, distributed.Client(cluster) as c:
+    """A real LocalCluster: 2 worker processes, one thread each.
+
+    Under mutmut (``MUTANT_UNDER_TEST`` set) the workers are threads of the test process
+    instead, so that the runs execute the mutant in the process mutmut watches."""
+    if "MUTANT_UNDER_TEST" in os.environ:
+        cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
+                                           dashboard_address=None)
+    else:
+        cluster = engine.local_cluster(2)
+    with cluster, distributed.Client(cluster) as c:
         yield c
 
 
