@@ -305,3 +305,67 @@ def test_a_non_finite_input_is_an_error_naming_its_field(field):
         core.aircraft_view(sol.alpha, sol.gamma, sol.beta, ship, los, sol.azimuth, sol.elevation,
                            command_heading=kc)
     assert err.value.field == field
+
+
+def _rolling_ship(n: int = 50):
+    rng = np.random.default_rng(11)
+    return core.ShipState(np.zeros((n, 3)), rng.uniform(-math.pi, math.pi, n), rng.uniform(-0.3, 0.3, n),
+                          rng.uniform(-0.1, 0.1, n), rng.uniform(-0.05, 0.05, n))
+
+
+def test_the_command_heading_is_the_heading_the_bearing_is_decoded_with():
+    """Decoding the ideal antenna with a heading δ off the true one turns every decoded
+    bearing by δ exactly and leaves the elevation: A0ᵀ u_A = Rz(Kc)ᵀ Rz(K) u."""
+    ship = _rolling_ship()
+    sol = core.solve(MAST, ship, _target(D(30.0), D(10.0)))
+    delta = D(0.7)
+    view = core.view_of_solution(sol, ship, ship.heading + delta)
+    np.testing.assert_allclose(view.bearing_error, delta, rtol=1e-10)
+    np.testing.assert_allclose(view.elevation_error, 0.0, atol=1e-12)
+
+
+def test_solve_and_view_defaults_are_the_exact_model_with_the_lever_arm():
+    """``solve_and_view(mast, ship, where)`` is ``solve``'s exact model with lever-arm
+    compensation; without it the pointing moves visibly on a rolling ship."""
+    ship = _rolling_ship()
+    where = core.geodesy.place((0.0, 0.0, 0.0), target_ned=np.array(_target(D(30.0), D(10.0), 3000.0)),
+                               earth="flat")
+    sol, _, view = core.solve_and_view(MAST, ship, where)
+    want = core.solve(MAST, ship, where.target, lever_arm=True, model="exact")
+    other = core.solve(MAST, ship, where.target, lever_arm=False, model="exact")
+    for name in ("alpha", "gamma", "beta"):
+        np.testing.assert_array_equal(getattr(sol, name), getattr(want, name))
+    assert np.max(np.abs(sol.beta - other.beta)) > D(0.05)
+    np.testing.assert_allclose(view.bearing_error, 0.0, atol=1e-12)
+
+
+def test_heading_of_command_by_case():
+    """The start heading without translation compensation, the sensed heading with a
+    sensor, None otherwise, and None for a result that carries no sensed state at all."""
+    import types
+
+    track = core.ShipTrack(heading=D(40.0), speed=8.0, turn_rate=D(1.0))
+    target = core.Target((6000.0, -3000.0, -2500.0))
+    plain = core.simulate(MAST, track, core.HarmonicMotion(), target, 5.0, 10.0)
+    assert core.aircraft.heading_of_command(track, plain) is None
+    assert core.aircraft.heading_of_command(track, types.SimpleNamespace()) is None
+    assert core.aircraft.heading_of_command(track, plain, translation=False) == pytest.approx(D(40.0), rel=1e-15)
+    sensed = core.simulate(MAST, track, core.HarmonicMotion(), target, 5.0, 10.0,
+                           sensor=core.Sensor(heading_error=D(0.4)))
+    got = core.aircraft.heading_of_command(track, sensed)
+    np.testing.assert_allclose(got, sensed.heading + D(0.4), rtol=1e-12)
+
+
+def test_a_result_without_achieved_angles_is_viewed_through_its_solution():
+    """A result without the chain's columns (``achieved`` None) is seen through the ideal
+    solution: the true direction, where the same run's lagging servo shows an error."""
+    track = core.ShipTrack(heading=D(10.0))
+    motion = core.HarmonicMotion(roll=core.Harmonic(D(15.0), 9.0))
+    target = core.Target(_target(D(80.0), D(30.0)))
+    res = core.simulate(MAST, track, motion, target, 20.0, 20.0,
+                        servo=core.Servo(natural_frequency=2 * math.pi * 0.3, damping=0.7))
+    _, lagged = core.observe(track, target, res)
+    _, ideal = core.observe(track, target, dataclasses.replace(res, achieved=None))
+    assert np.max(np.abs(lagged.bearing_error)) > D(0.2)
+    np.testing.assert_allclose(ideal.bearing_error, 0.0, atol=1e-12)
+    np.testing.assert_allclose(ideal.elevation_error, 0.0, atol=1e-12)

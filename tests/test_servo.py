@@ -329,7 +329,7 @@ def test_inhibit_on_a_scripted_trace():
     first_off = t[np.argmax(~tx)]
     assert 0.0 <= first_off - first_above <= 0.1 + 1e-12
     assert not tx[(t >= 1.1) & (t < 3.0)].any()
-    back = t[np.argmax(~tx & (t > 2.9))] if False else t[np.flatnonzero(tx & (t > 1.1))[0]]
+    back = t[np.flatnonzero(tx & (t > 1.1))[0]]
     assert back == 3.0                        # the first sample below 0.2°
     assert tx[(t >= 3.0) & (t < 4.1)].all()   # the blip keeps transmitting until 4.1 s ...
     assert not tx[(t >= 4.1) & (t < 4.5)].any()  # ... then stops, and 0.25° is not below 0.2°

@@ -13,7 +13,7 @@ import pytest
 from tacan_core import Harmonic, HarmonicMotion, Inhibit, InputError, Mast, Sensor, Servo, ShipTrack, Target
 from tacan_core import simulate
 from tacan_core.command import commanded_rates, stack
-from tacan_core.metrics import percentiles, summarise
+from tacan_core.metrics import inhibit, percentiles, summarise
 from tacan_core.servo import ServoOutput
 
 LEVEL = Mast(0.0, 0.0, 0.0)
@@ -245,6 +245,32 @@ def test_inhibit_thresholds_must_be_positive(kw, field):
     with pytest.raises(InputError) as err:
         Inhibit(**kw)
     assert err.value.field == field
+
+
+def test_inhibit_thresholds_may_be_equal_and_then_have_no_hysteresis():
+    """on_below == off_above is allowed (<=): transmission stops above the one threshold
+    and resumes at the first sample below it."""
+    spec = Inhibit(off_above=0.01, on_below=0.01, max_delay=0.0)
+    err = np.array([0.0, 0.02, 0.015, 0.009, 0.011, 0.0])
+    tx = inhibit(spec, np.arange(6) * 0.1, err)
+    np.testing.assert_array_equal(tx, [True, False, False, True, False, True])
+
+
+def test_inhibit_settings_are_stored_as_python_floats():
+    """numpy scalars are stored as floats: the record serialises as JSON numbers."""
+    import dataclasses
+    import json
+
+    spec = Inhibit(off_above=np.float32(0.5), on_below=np.float32(0.25), max_delay=np.int64(1))
+    assert json.loads(json.dumps(dataclasses.asdict(spec))) == {"off_above": 0.5, "on_below": 0.25, "max_delay": 1.0}
+    assert all(type(v) is float for v in (spec.off_above, spec.on_below, spec.max_delay))
+
+
+def test_without_an_inhibit_every_sample_transmits_as_a_bool_mask():
+    t = np.arange(5) * 0.1
+    tx = inhibit(None, t, np.full(5, 1.0))
+    assert tx.dtype == np.bool_ and tx.shape == (5,) and tx.all()
+    assert t[tx].shape == (5,)      # usable as a mask
 
 
 def test_platform_presets_by_name():
