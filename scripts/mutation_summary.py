@@ -1,5 +1,8 @@
 """Per-module table of the last mutmut run (scripts/mutation --summary).
 
+    python scripts/mutation_summary.py                      # the table
+    python scripts/mutation_summary.py --survivors [PREFIX] # survivors not listed as equivalent
+
 Reads mutmut's result files (mutants/**/*.py.meta) and the equivalent mutants listed in
 docs/testing.md (backquoted names ending in ``__mutmut_<n>`` in its section "Equivalent
 mutants"; survivors named elsewhere in the file are not equivalent), and the fresh-process
@@ -37,13 +40,28 @@ def equivalents() -> set[str]:
 
 
 def _stratified(module: str, codes: dict, equivalent: set, fresh: dict, plan: dict) -> str:
-    """Estimated score when the slowest mutants of a module were run by a random sample
+    """Estimated score when a module's mutants were run by a seeded random sample
     (mutants/sample-plan.json): the sample's kill rate stands for the untested rest."""
+    est = _estimate(module, codes, equivalent, fresh, plan)
+    if est is None:
+        return ""
+    kills, denominator, _, (kb, tb, untested) = est
+    return f"  est. {100 * kills / denominator:.1f}% (sample {kb}/{tb} of {untested})"
+
+
+def _estimate(module: str, codes: dict, equivalent: set, fresh: dict, plan: dict):
+    """(estimated kills, estimated non-equivalent mutants, variance of the kills,
+    (sample kills, sample size, population sampled)) of a module, or None without a sample.
+
+    The population sampled is the module's mutants that had no result when the sample was
+    drawn; the sample's rate p stands for it, with variance U² p(1-p)/n (1 - n/U) (a
+    simple random sample without replacement); the equivalent share of the sample is
+    taken out of U too."""
     path = module.replace(".", "/")
     untested = plan.get("untested_before", {}).get(path)
     sample = set(plan.get("names", ())) & set(codes)
     if not untested or not sample:
-        return ""
+        return None
 
     def tally(keys):
         k = t = 0
@@ -57,19 +75,44 @@ def _stratified(module: str, codes: dict, equivalent: set, fresh: dict, plan: di
 
     ka, ta = tally(key for key in codes if key not in sample)
     kb, tb = tally(sample)
+    run = sum(codes[key] is not None for key in sample)
     if not tb:
-        return ""
-    est = (ka + kb / tb * untested) / (ta + untested)
-    return f"  est. {100 * est:.1f}% (sample {kb}/{tb} of {untested} slow mutants)"
+        return None
+    u = untested * tb / run                    # the sampled population less its equivalents
+    p = kb / tb
+    var = u * u * p * (1 - p) / tb * max(0.0, 1 - tb / u) if tb > 1 else 0.0
+    return ka + p * u, ta + u, var, (kb, tb, untested)
+
+
+def _group(module: str) -> str:
+    return "tacan_core" if module.startswith("tacan_core.") else module
+
+
+def survivors(prefix: str = "") -> list[str]:
+    """Names of the mutants that survived or that no test covers, less the equivalents."""
+    equivalent = equivalents()
+    fresh_file = ROOT / "mutants" / "fresh-results.json"
+    fresh = json.loads(fresh_file.read_text()) if fresh_file.exists() else {}
+    out = []
+    for meta in sorted((ROOT / "mutants").glob("**/*.py.meta")):
+        for key, code in json.loads(meta.read_text())["exit_code_by_key"].items():
+            if key.startswith(prefix) and key not in equivalent and (
+                    code in NO_TESTS or (code in SURVIVED and fresh.get(key, 0) == 0)):
+                out.append(key)
+    return sorted(out)
 
 
 def main() -> int:
+    if sys.argv[1:2] == ["--survivors"]:
+        print("\n".join(survivors(sys.argv[2] if len(sys.argv) > 2 else "")))
+        return 0
     equivalent = equivalents()
     plan_file = ROOT / "mutants" / "sample-plan.json"
     plan = json.loads(plan_file.read_text()) if plan_file.exists() else {}
     fresh_file = ROOT / "mutants" / "fresh-results.json"
     fresh = json.loads(fresh_file.read_text()) if fresh_file.exists() else {}
     rows = []
+    groups: dict[str, list[float]] = {}
     for meta in sorted((ROOT / "mutants").glob("**/*.py.meta")):
         module = str(meta.relative_to(ROOT / "mutants"))[:-len(".py.meta")].replace("/", ".")
         codes = json.loads(meta.read_text())["exit_code_by_key"]
@@ -91,6 +134,15 @@ def main() -> int:
             else:
                 c["other"] += 1
         rows.append((module, c, _stratified(module, codes, equivalent, fresh, plan)))
+        est = _estimate(module, codes, equivalent, fresh, plan)
+        if est is None:   # measured in full (or not at all): exact, no variance
+            denominator = c["killed"] + c["survived"] + c["no tests"] + c["other"]
+            est = (c["killed"], denominator + c["untested"], 0.0, None)
+        for g in (_group(module), "all"):
+            acc = groups.setdefault(g, [0.0, 0.0, 0.0])
+            acc[0] += est[0]
+            acc[1] += est[1]
+            acc[2] += est[2]
     if not rows:
         print("no results: run scripts/mutation first", file=sys.stderr)
         return 1
@@ -101,6 +153,13 @@ def main() -> int:
         total.update(c)
         print(_row(module, c) + note)
     print(_row("all", total))
+    if plan:
+        print("\nestimated over every mutant (sampled modules extrapolated; untested mutants of "
+              "unsampled modules count as survivors), 95% interval:")
+        for g, (k, d, var) in sorted(groups.items()):
+            if d:
+                half = 1.96 * var ** 0.5 / d
+                print(f"  {g:26} {100 * k / d:5.1f}%  ({100 * (k / d - half):.1f}% to {100 * (k / d + half):.1f}%)")
     return 0
 
 

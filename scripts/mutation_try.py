@@ -1,0 +1,107 @@
+"""Try one mutmut mutant against chosen tests without a mutmut run: plant the mutant's
+change in the working tree, run pytest, put the file back.
+
+Usage:
+    python scripts/mutation_try.py NAME [NAME ...] [-- PYTEST_ARGS ...]
+
+    python scripts/mutation_try.py tacan_core.metrics.x_inhibit__mutmut_3 -- tests/test_stages_mutants.py -k inhibit
+
+NAME is a mutant's name as ``scripts/mutation --summary`` and ``mutmut results`` print it.
+Its change comes from ``mutmut show NAME`` run in MUTANTS_FROM (default: this repository),
+the checkout whose ``mutants/`` holds the mutmut run, so that a second worktree can check
+new tests against the mutants of the first without generating its own. Without pytest
+arguments the tests mutmut recorded for the mutant's function are run
+(``mutmut tests-for-mutant``). Prints ``killed`` or ``SURVIVED`` per mutant and exits 1
+if any survived. The file is restored even when pytest is interrupted.
+
+What it cannot do: a mutant whose change does not apply to the file as it is now (the
+code moved since the mutmut run) is reported as ``stale`` and not run.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _mutmut(*args: str) -> str:
+    where = Path(os.environ.get("MUTANTS_FROM", ROOT))
+    exe = where / ".venv" / "bin" / "mutmut"
+    return subprocess.run([str(exe), *args], cwd=where, capture_output=True, text=True, timeout=300,
+                          check=True).stdout
+
+
+def _hunks(diff: str):
+    """(path, [(old text, new text), ...]) of a unified diff of one file."""
+    path, hunks, old, new = None, [], None, None
+    for line in diff.splitlines():
+        if line.startswith("+++ "):
+            path = line[4:].strip()
+        elif line.startswith("--- ") or line.startswith("#"):
+            continue
+        elif line.startswith("@@"):
+            if old is not None:
+                hunks.append(("".join(old), "".join(new)))
+            old, new = [], []
+        elif old is not None:
+            body = line[1:] + "\n"
+            if line.startswith("-"):
+                old.append(body)
+            elif line.startswith("+"):
+                new.append(body)
+            else:
+                old.append(body)
+                new.append(body)
+    if old is not None:
+        hunks.append(("".join(old), "".join(new)))
+    return path, hunks
+
+
+def _indent(text: str, indent: str) -> str:
+    return "".join(indent + line if line.strip() else line for line in text.splitlines(keepends=True))
+
+
+def try_mutant(name: str, pytest_args: list[str]) -> str:
+    path, hunks = _hunks(_mutmut("show", name))
+    if not path or not hunks:
+        return "stale"
+    file = ROOT / path
+    text = file.read_text(encoding="utf-8")
+    mutated = text
+    for old, new in hunks:
+        for indent in ("", "    ", "        "):      # methods are shown dedented
+            o, n = _indent(old, indent), _indent(new, indent)
+            if mutated.count(o) == 1:
+                mutated = mutated.replace(o, n)
+                break
+        else:
+            return "stale"
+    args = pytest_args or sorted(_mutmut("tests-for-mutant", name).split())
+    if not args:
+        return "no tests"
+    try:
+        file.write_text(mutated, encoding="utf-8")
+        rc = subprocess.run([sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", *args],
+                            cwd=ROOT, capture_output=True, text=True,
+                            env={**os.environ, "TACAN_HYPOTHESIS_PROFILE": "mutation"}).returncode
+    finally:
+        file.write_text(text, encoding="utf-8")
+    return "SURVIVED" if rc == 0 else "killed"
+
+
+def main(argv: list[str]) -> int:
+    names, pytest_args = (argv[:argv.index("--")], argv[argv.index("--") + 1:]) if "--" in argv else (argv, [])
+    survived = False
+    for name in names:
+        verdict = try_mutant(name, pytest_args)
+        survived |= verdict != "killed"
+        print(f"{verdict:9} {name}", flush=True)
+    return 1 if survived else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
