@@ -7,7 +7,9 @@ without shrinking and without the example database: a mutant is killed by the fi
 failing example, and the minimal one is of no use there. The examples tried are the same.
 """
 
+import json
 import os
+from pathlib import Path
 
 from hypothesis import Phase, settings
 
@@ -17,3 +19,16 @@ settings.register_profile("tacan", deadline=None)
 settings.register_profile("mutation", parent=settings.get_profile("tacan"), database=None,
                           phases=(Phase.explicit, Phase.reuse, Phase.generate))
 settings.load_profile(os.environ.get("TACAN_HYPOTHESIS_PROFILE", "tacan"))
+
+
+def pytest_collection_modifyitems(config, items):
+    """Under a mutmut mutant run, the tests that mutmut timed fastest go first, so that a
+    mutant is killed by its cheapest failing test (with ``-x``, pytest stops there).
+    Outside mutmut the order is pytest's."""
+    if "__mutmut_" not in os.environ.get("MUTANT_UNDER_TEST", ""):
+        return
+    try:
+        durations = json.loads(Path("mutmut-stats.json").read_text())["duration_by_test"]
+    except (OSError, ValueError, KeyError):
+        return
+    items.sort(key=lambda item: durations.get(item.nodeid, 0.0))
