@@ -32,18 +32,20 @@ SMALL = {"name": "small", "block_runs": 3,
                   "compensation.lever_arm": [True, False]}}
 
 
+def _no_cluster_under_mutmut() -> None:
+    """Skip in a mutmut mutant run: a dask cluster started in the process mutmut forks
+    for each mutant deadlocks (a lock held by another thread at the fork; seen as workers
+    asleep on a futex, which mutmut's CPU-time limit never stops). The sweep functions
+    these tests reach are tested without a cluster where they can be."""
+    if "__mutmut_" in os.environ.get("MUTANT_UNDER_TEST", ""):
+        pytest.skip("no dask cluster in a forked mutmut run")
+
+
 @pytest.fixture(scope="module")
 def client():
-    """A real LocalCluster: 2 worker processes, one thread each.
-
-    Under mutmut (``MUTANT_UNDER_TEST`` set) the workers are threads of the test process
-    instead, so that the runs execute the mutant in the process mutmut watches."""
-    if "MUTANT_UNDER_TEST" in os.environ:
-        cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
-                                           dashboard_address=None)
-    else:
-        cluster = engine.local_cluster(2)
-    with cluster, distributed.Client(cluster) as c:
+    """A real LocalCluster: 2 worker processes, one thread each."""
+    _no_cluster_under_mutmut()
+    with engine.local_cluster(2) as cluster, distributed.Client(cluster) as c:
         yield c
 
 
@@ -184,6 +186,7 @@ def test_rows_equal_direct_simulations_bit_for_bit_serial_and_parallel(client, t
 
 
 def test_a_worker_killed_during_the_sweep(tmp_path):
+    _no_cluster_under_mutmut()
     spec = engine.parse_spec({**SMALL, "block_runs": 2, "name": "killed"})
     killed: dict[str, object] = {}
     with engine.local_cluster(2) as cluster, distributed.Client(cluster) as c:
