@@ -60,7 +60,7 @@ def _label(name: str) -> str:
 def _parse_value(raw: str, values: Sequence[Any]) -> Any:
     """A ``--select`` value matched against a path's swept values."""
     for v in values:
-        if str(v) == raw or json.dumps(v) == raw:
+        if str(v) == raw or json.dumps(v) == raw or _cell(v) == raw:  # _cell: as the table and ticks write it
             return v
         if isinstance(v, (int, float)) and not isinstance(v, bool):
             try:

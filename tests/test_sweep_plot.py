@@ -160,6 +160,7 @@ def _sf(v):
     (SPEED, "1.5", 1.5, 1000), (SPEED, "1.50", 1.5, 1000), (SPEED, 1.5, 1.5, 1000),
     ("motion.kind", "irregular", "irregular", 10000),
     ("platform.list", "[3, 4]", [3, 4], 100000), ("platform.list", [3, 4], [3, 4], 100000),
+    ("platform.list", "[3,4]", [3, 4], 100000),  # as the heat map's tick label writes it
 ])
 def test_select_matches_a_swept_value_by_value_or_by_text(tmp_path, path, raw, value, weight):
     cube = _cube(tmp_path, SGRID, lambda v: {MAXE: _sf(v)})
