@@ -310,11 +310,14 @@ def plot_sweep(out: str | Path, figure: str | None = None, *, plots: str | Path 
     Raises
     ------
     PlotError
-        A path that is not swept, a figure that is not a column, no results yet.
+        A path that is not swept, a figure that is not a column, no results yet, an
+        unknown ``reduce`` or ``kind``.
     """
     plots = Path(plots or out)
     if reduce not in ("mean", "max", "min"):
         raise PlotError(f"reduce must be mean, max or min, got {reduce!r}")
+    if kind not in ("polar", "heatmap", "both"):
+        raise PlotError(f"kind must be polar, heatmap or both, got {kind!r}")
     cube = _Cube(out)
     fig_name = cube.figure(figure) if figure else cube.default_figure()
     select = dict(select or {})

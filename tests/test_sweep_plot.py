@@ -556,6 +556,7 @@ def test_plot_sweep_kind_select_reduce_limit_and_mirror(tmp_path, drawn, no_png)
     assert not hm.axes[0].patches
     assert drawn["polar"] == [fig]  # kind="heatmap" draws no polar
     assert _error(sp.plot_sweep, out, reduce="median") == "reduce must be mean, max or min, got 'median'"
+    assert _error(sp.plot_sweep, out, kind="heat") == "kind must be polar, heatmap or both, got 'heat'"
     assert sorted(p.name for p in out.glob("*.png")) == [
         "heatmap-peak_rate_deg_s_gamma-track_speed_mps-motion_sea_state.png", "polar-p95_pointing_error_deg.png"]
 
