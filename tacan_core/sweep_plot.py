@@ -336,8 +336,8 @@ def plot_sweep(out: str | Path, figure: str | None = None, *, plots: str | Path 
             cube.swept(a or "motion.wave_heading_deg", "--angle")
             cube.swept(radius, "--radius")
         if ok:
-            by_path = by or ("motion.sea_state" if "motion.sea_state" in cube.grid
-                             and "motion.sea_state" not in select else None)
+            by_path = cube.swept(by, "by") if by else ("motion.sea_state" if "motion.sea_state" in cube.grid
+                                                        and "motion.sea_state" not in select else None)
             values = cube.grid[by_path] if by_path else [None]
             for v in values:
                 sel = dict(select, **({by_path: v} if by_path else {}))

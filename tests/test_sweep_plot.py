@@ -575,6 +575,9 @@ def test_plot_sweep_defaults_figure_angle_and_by(tmp_path, drawn, no_png):
         ax = fig.axes[0]
         assert ax.get_title().endswith(f"\nmast.height_m={m}; motion.wave_heading_deg=0")
         np.testing.assert_allclose(_z(ax.collections[0], (2, 2)), [[m / 100, 90000 + m / 100]] * 2, rtol=1e-15)
+    assert _error(sp.plot_sweep, out, kind="polar", by="motion.sea_state") == (
+        "by 'motion.sea_state' is not a swept path; the grid has track.heading_deg, mast.height_m, "
+        "motion.wave_heading_deg, track.speed_mps")
     track = tmp_path / "track"
     _write_sweep(track, {HEAD: [0, 90], SPEED: [1, 2], SEA: [3]}, lambda v: {MAXE: float(v[HEAD])})
     assert sp.plot_sweep(track, kind="polar") == [track / "polar-max_pointing_error_deg-sea_state3.png"]
