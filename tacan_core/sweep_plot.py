@@ -349,7 +349,8 @@ def plot_sweep(out: str | Path, figure: str | None = None, *, plots: str | Path 
                 written.append(path)
     if kind in ("heatmap", "both"):
         free = [p for p in cube.grid if not p.split(".")[-1].endswith("seed") and p not in select]
-        hx, hy = x or (free[0] if free else None), y or next((p for p in free if p != (x or free[0])), None)
+        hx = x or next((p for p in free if p != y), None)  # a --y alone is not also the default x
+        hy = y or next((p for p in free if p != hx), None)
         if hx is None or hy is None:
             raise PlotError("a heat map needs two swept paths; give --x and --y")
         cube.swept(hx, "--x")

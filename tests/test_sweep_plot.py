@@ -588,7 +588,7 @@ HGRID = {SEED: [1, 2], "a": [1, 2], "b": [1, 2, 3], "c": [1, 2]}
 
 
 @pytest.mark.parametrize("kwargs, name", [
-    ({}, "a-b"), ({"select": {"a": "2"}}, "b-c"), ({"x": "c"}, "c-a"),
+    ({}, "a-b"), ({"select": {"a": "2"}}, "b-c"), ({"x": "c"}, "c-a"), ({"y": "a"}, "b-a"),
     ({"x": "b", "y": SEED}, "b-motion_seed"), ({"select": {"a": 1, "b": 1}, "x": "c", "y": SEED}, "c-motion_seed"),
 ])
 def test_plot_sweep_heatmap_axes_default_to_the_first_free_paths(tmp_path, kwargs, name, no_png):
