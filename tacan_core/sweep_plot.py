@@ -305,7 +305,8 @@ def plot_sweep(out: str | Path, figure: str | None = None, *, plots: str | Path 
         Draw a polar diagram swept over [0, 180] on both sides (assumes the response to
         waves from port equals that from starboard; the title says so).
     kind : {"polar", "heatmap", "both"}
-        "both" skips the polar diagram (with a note) when its paths are not swept.
+        "both" skips the polar diagram quietly (no file, no error) when its paths are
+        not swept and ``angle`` was not given.
 
     Raises
     ------
