@@ -171,6 +171,17 @@ def test_select_matches_a_swept_value_by_value_or_by_text(tmp_path, path, raw, v
     assert cells == {(a, b): float(a + 10 * b + weight) for a in (1, 2) for b in (1, 2)}
 
 
+@pytest.mark.parametrize("raw, value", [("true", True), ("True", True), (True, True), ("false", False)])
+def test_select_of_a_bool_value_by_json_or_python_text(tmp_path, raw, value):
+    cube = _cube(tmp_path, {"a": [1, 2], "servo.feedforward": [False, True]},
+                 lambda v: {MAXE: float(v["a"] + 10 * v["servo.feedforward"])})
+    cells, fixed, _ = cube.reduce(MAXE, ("a",), {"servo.feedforward": raw}, "mean")
+    assert fixed == {"servo.feedforward": value} and cells == {(1,): 1.0 + 10 * value, (2,): 2.0 + 10 * value}
+    for number in ("1", "0", "1.0"):  # a bool is not a number here
+        assert _error(cube.reduce, MAXE, ("a",), {"servo.feedforward": number}, "mean") == (
+            f"{number!r} is not one of the swept values [False, True]")
+
+
 def test_select_errors_name_the_path_and_the_values(tmp_path):
     cube = _cube(tmp_path, SGRID, lambda v: {MAXE: _sf(v)})
     r = cube.reduce
@@ -281,9 +292,10 @@ def test_heatmap_tick_labels_of_text_and_list_values_and_the_rotation(tmp_path):
     assert {t.get_rotation() for t in ax.get_xticklabels()} == {0.0}
 
 
-# z = [[1, 2, 3], [nan, 4, 0]] over x = a (3 values), y = b (2 values): nanmean 2 equals a cell
+# z = [[1, 2, 3], [nan, 9, 0]] over x = a (3 values), y = b (2 values): the nanmean 3 is a
+# cell's value (and differs from the median 2)
 ZGRID = {"a": [10, 20, 30], "b": [1, 2]}
-ZVALS = {(10, 1): 1.0, (20, 1): 2.0, (30, 1): 3.0, (10, 2): None, (20, 2): 4.0, (30, 2): 0.0}
+ZVALS = {(10, 1): 1.0, (20, 1): 2.0, (30, 1): 3.0, (10, 2): None, (20, 2): 9.0, (30, 2): 0.0}
 
 
 def _zf(figure):
@@ -294,19 +306,19 @@ def test_heatmap_annotations_their_text_position_and_contrast(tmp_path):
     cube = _cube(tmp_path, ZGRID, _zf(MAXE))
     ax = sp.heatmap_figure(cube, MAXE, "a", "b", {}).axes[0]
     z = _z(ax.collections[0], (2, 3))
-    np.testing.assert_array_equal(z, [[1, 2, 3], [np.nan, 4, 0]])
+    np.testing.assert_array_equal(z, [[1, 2, 3], [np.nan, 9, 0]])
     texts = {(t.get_position(), t.get_text(), t.get_color()) for t in ax.texts}
-    # lower is better (viridis_r: high values dark): white above the mean 2, black at or below it
-    assert texts == {((0, 0), "1", "black"), ((1, 0), "2", "black"), ((2, 0), "3", "white"),
-                     ((1, 1), "4", "white"), ((2, 1), "0", "black")}
+    # lower is better (viridis_r: high values dark): white above the mean 3, black at or below it
+    assert texts == {((0, 0), "1", "black"), ((1, 0), "2", "black"), ((2, 0), "3", "black"),
+                     ((1, 1), "9", "white"), ((2, 1), "0", "black")}
     assert all(t.get_fontsize() == 7 and t.get_ha() == "center" and t.get_va() == "center" for t in ax.texts)
     cube = _cube(tmp_path / "av", ZGRID, _zf("availability"))
     ax = sp.heatmap_figure(cube, "availability", "a", "b", {}).axes[0]
     assert ax.collections[0].get_cmap().name == "viridis"
     texts = {(t.get_position(), t.get_text(), t.get_color()) for t in ax.texts}
     # higher is better (viridis: high values yellow): black above the mean, white at or below it
-    assert texts == {((0, 0), "1", "white"), ((1, 0), "2", "white"), ((2, 0), "3", "black"),
-                     ((1, 1), "4", "black"), ((2, 1), "0", "white")}
+    assert texts == {((0, 0), "1", "white"), ((1, 0), "2", "white"), ((2, 0), "3", "white"),
+                     ((1, 1), "9", "black"), ((2, 1), "0", "white")}
 
 
 def test_heatmap_annotations_use_three_significant_digits(tmp_path):
@@ -326,7 +338,7 @@ def test_heatmap_annotates_up_to_200_cells(tmp_path, nx, ny, texts):
 
 
 @pytest.mark.parametrize("figure, limit, cells, note", [
-    (MAXE, 2.0, [(2, 0), (1, 1)], "\nhatched: > limit 2"),            # 3 and 4; 2 equals the limit
+    (MAXE, 2.0, [(2, 0), (1, 1)], "\nhatched: > limit 2"),            # 3 and 9; 2 equals the limit
     (MAXE, 0.5, [(0, 0), (1, 0), (2, 0), (1, 1)], "\nhatched: > limit 0.5"),
     (MAXE, 10.0, [], "\nhatched: > limit 10"),
     ("availability", 2.0, [(0, 0), (2, 1)], "\nhatched: < limit 2"),  # 1 and 0
