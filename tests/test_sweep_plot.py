@@ -35,13 +35,25 @@ SEA = "motion.sea_state"
 SEED = "motion.seed"
 
 
+@pytest.fixture
+def real_layout():
+    """Run Figure.tight_layout for real (see ``laid``)."""
+
+
 @pytest.fixture(autouse=True)
-def _close_figures():
-    yield
+def laid(request, monkeypatch):
+    """The figures whose tight_layout was called: recorded, not run (the layout is most of
+    this file's time and draws nothing a test reads), except with ``real_layout``."""
+    figs: list = []
+    if "real_layout" not in request.fixturenames:
+        from matplotlib.figure import Figure
+
+        monkeypatch.setattr(Figure, "tight_layout", lambda self, *a, **k: figs.append(self))
+    yield figs
     plt.close("all")
 
 
-def _write_sweep(out: Path, grid: dict, outputs, name: str = "synthetic", block_runs: int = 4) -> engine.SweepSpec:
+def _write_sweep(out: Path, grid: dict, outputs, name: str = "synthetic", block_runs: int = 64) -> engine.SweepSpec:
     """A sweep directory whose run i has the outputs ``outputs(values_i)``."""
     spec = engine.parse_spec({"name": name, "block_runs": block_runs,
                               "base": {"scenario": "frigate-ss5"}, "grid": grid})
@@ -52,7 +64,7 @@ def _write_sweep(out: Path, grid: dict, outputs, name: str = "synthetic", block_
     return spec
 
 
-def _cube(tmp_path, grid, outputs, name="synthetic", block_runs=4):
+def _cube(tmp_path, grid, outputs, name="synthetic", block_runs=64):
     _write_sweep(tmp_path, grid, outputs, name, block_runs)
     return sp._Cube(tmp_path)
 
@@ -245,7 +257,7 @@ def test_titles_list_the_fixed_paths_with_several_values_and_the_seed_reduction(
 
 # -- heat map -----------------------------------------------------------------------
 
-def test_heatmap_cells_are_the_seed_means_of_the_table(tmp_path):
+def test_heatmap_cells_are_the_seed_means_of_the_table(tmp_path, laid):
     grid = {"track.heading_deg": [180, 0, 90], "mast.height_m": [20, 30], "motion.seed": [1, 2, 3]}
 
     def outputs(v):
@@ -272,7 +284,7 @@ def test_heatmap_cells_are_the_seed_means_of_the_table(tmp_path):
     assert {t.get_rotation() for t in ax.get_xticklabels()} == {0.0}
     assert ax.get_title() == "sweep 'synthetic': max_pointing_error_deg [deg]\nmean over 3 motion.seed"
     assert _colorbar_label(fig) == "max_pointing_error_deg [deg]" and not ax.patches
-    assert tuple(fig.get_size_inches()) == (7.2, 5.2)
+    assert tuple(fig.get_size_inches()) == (7.2, 5.2) and laid == [fig]
 
 
 def test_heatmap_tick_labels_of_text_and_list_values_and_the_rotation(tmp_path):
@@ -331,8 +343,7 @@ def test_heatmap_annotations_use_three_significant_digits(tmp_path):
 
 @pytest.mark.parametrize("nx, ny, texts", [(100, 2, 200), (67, 3, 0)])
 def test_heatmap_annotates_up_to_200_cells(tmp_path, nx, ny, texts):
-    cube = _cube(tmp_path, {"a": list(range(nx)), "b": list(range(ny))}, lambda v: {MAXE: float(v["a"] + v["b"])},
-                 block_runs=64)
+    cube = _cube(tmp_path, {"a": list(range(nx)), "b": list(range(ny))}, lambda v: {MAXE: float(v["a"] + v["b"])})
     ax = sp.heatmap_figure(cube, MAXE, "a", "b", {}).axes[0]
     assert len(ax.texts) == texts
 
@@ -386,7 +397,7 @@ def _polar_z():
     return z
 
 
-def test_polar_cells_edges_and_orientation(tmp_path):
+def test_polar_cells_edges_and_orientation(tmp_path, laid):
     cube = _cube(tmp_path, PGRID, _pf(), name="ops")
     fig = sp.polar_figure(cube, P95, WAVE, SPEED, {})
     ax = fig.axes[0]
@@ -407,7 +418,7 @@ def test_polar_cells_edges_and_orientation(tmp_path):
                               "0 following sea, 180 head sea\noutward: track.speed_mps [m/s]")
     assert ax.title.get_fontsize() == 9
     assert _colorbar_label(fig) == "p95_pointing_error_deg [deg]" and not ax.patches
-    assert tuple(fig.get_size_inches()) == (7.2, 6.8)
+    assert tuple(fig.get_size_inches()) == (7.2, 6.8) and laid == [fig]
 
 
 @pytest.mark.parametrize("limit", [5090.0, 9.0, 20000.0])
@@ -524,8 +535,8 @@ def drawn(monkeypatch):
     return figs
 
 
-def test_plot_sweep_writes_one_polar_per_sea_state_and_a_heatmap(tmp_path, drawn):
-    _write_sweep(tmp_path / "res", FGRID, _ff)
+def test_plot_sweep_writes_one_polar_per_sea_state_and_a_heatmap(tmp_path, drawn, real_layout):
+    _write_sweep(tmp_path / "res", FGRID, _ff, block_runs=4)  # 24 runs in 6 block files
     plots = tmp_path / "figs" / "deep"
     paths = sp.plot_sweep(tmp_path / "res", plots=plots)
     assert paths == [plots / "polar-p95_pointing_error_deg-sea_state4.png",
