@@ -53,19 +53,21 @@ def laid(request, monkeypatch):
     plt.close("all")
 
 
-def _write_sweep(out: Path, grid: dict, outputs, name: str = "synthetic", block_runs: int = 64) -> engine.SweepSpec:
-    """A sweep directory whose run i has the outputs ``outputs(values_i)``."""
+def _write_sweep(out: Path, grid: dict, outputs, name: str = "synthetic", block_runs: int = 64,
+                 blocks=None) -> engine.SweepSpec:
+    """A sweep directory whose run i has the outputs ``outputs(values_i)`` (every block, or
+    only ``blocks``: a sweep still running)."""
     spec = engine.parse_spec({"name": name, "block_runs": block_runs,
                               "base": {"scenario": "frigate-ss5"}, "grid": grid})
     engine.prepare_dir(out, spec)
-    for block in range(spec.blocks):
+    for block in range(spec.blocks) if blocks is None else blocks:
         runs = range(block * spec.block_runs, min(spec.runs, (block + 1) * spec.block_runs))
         engine._write_block(out, spec, block, {i: outputs(spec.values(i)) for i in runs})
     return spec
 
 
-def _cube(tmp_path, grid, outputs, name="synthetic", block_runs=64):
-    _write_sweep(tmp_path, grid, outputs, name, block_runs)
+def _cube(tmp_path, grid, outputs, name="synthetic", block_runs=64, blocks=None):
+    _write_sweep(tmp_path, grid, outputs, name, block_runs, blocks)
     return sp._Cube(tmp_path)
 
 
@@ -93,6 +95,13 @@ def _png_size(path: Path) -> tuple[int, int]:
 def _colorbar_label(fig) -> str:
     assert len(fig.axes) == 2  # the plot and its colorbar
     return fig.axes[1].get_ylabel()
+
+
+def _colorbar_pad_and_shrink(fig) -> tuple[float, float]:
+    """The colorbar's gap to its axes and its height, as fractions of the space they share
+    (valid as laid out by fig.colorbar, before any tight_layout)."""
+    p, q = (a.get_position(original=True) for a in fig.axes[:2])
+    return (q.x0 - p.x1) / (q.x1 - p.x0), q.height / p.height
 
 
 def _error(fn, *args, **kwargs) -> str:
@@ -360,8 +369,24 @@ def test_heatmap_hatches_exactly_the_failing_cells(tmp_path, figure, limit, cell
     fig = sp.heatmap_figure(cube, figure, "a", "b", {}, limit=limit)
     ax = fig.axes[0]
     np.testing.assert_array_equal(_rects(ax), _sorted_rows([(i - 0.5, j - 0.5, 1.0, 1.0) for i, j in cells]))
-    assert all(p.get_hatch() == "xx" and not p.get_fill() and p.get_linewidth() == 0 for p in ax.patches)
+    assert all(p.get_hatch() == "xx" and not p.get_fill() and p.get_linewidth() == 0
+               and p.get_edgecolor() == (1.0, 0.0, 0.0, 1.0) for p in ax.patches)
     assert _colorbar_label(fig) == figure + (" [deg]" if figure == MAXE else "") + note
+
+
+def test_a_sweep_still_running_leaves_its_missing_cells_empty(tmp_path):
+    """Runs 0-3 of 6 written (block 1 not yet): the cells of a = 3 (heat map) and of
+    heading 180 (polar) are NaN, not annotated and not hatched."""
+    cube = _cube(tmp_path, {"a": [1, 2, 3], "b": [1, 2]}, lambda v: {MAXE: float(10 * v["a"] + v["b"])},
+                 block_runs=4, blocks=[0])
+    ax = sp.heatmap_figure(cube, MAXE, "a", "b", {}, limit=0.0).axes[0]
+    np.testing.assert_array_equal(_z(ax.collections[0], (2, 3)), [[11.0, 21.0, np.nan], [12.0, 22.0, np.nan]])
+    assert sorted(t.get_position() for t in ax.texts) == [(0, 0), (0, 1), (1, 0), (1, 1)] and len(ax.patches) == 4
+    cube = _cube(tmp_path / "polar", {WAVE: [0, 90, 180], SPEED: [0, 5]}, lambda v: {MAXE: float(v[WAVE] + v[SPEED])},
+                 block_runs=4, blocks=[0])
+    ax = sp.polar_figure(cube, MAXE, WAVE, SPEED, {}, limit=0.0).axes[0]
+    np.testing.assert_array_equal(_z(ax.collections[0], (2, 3)), [[0.0, 90.0, np.nan], [5.0, 95.0, np.nan]])
+    assert len(ax.patches) == 3
 
 
 # -- polar diagram ------------------------------------------------------------------
@@ -417,6 +442,8 @@ def test_polar_cells_edges_and_orientation(tmp_path, laid):
     assert ax.get_title() == ("sweep 'ops': p95_pointing_error_deg [deg]\naround: motion.wave_heading_deg [deg], "
                               "0 following sea, 180 head sea\noutward: track.speed_mps [m/s]")
     assert ax.title.get_fontsize() == 9
+    assert ax.titleOffsetTrans.get_matrix()[1, 2] == pytest.approx(18 / 72 * fig.dpi, rel=1e-12)  # pad=18 pt
+    assert _colorbar_pad_and_shrink(fig) == (pytest.approx(0.1, rel=1e-9), pytest.approx(0.85, rel=1e-9))
     assert _colorbar_label(fig) == "p95_pointing_error_deg [deg]" and not ax.patches
     assert tuple(fig.get_size_inches()) == (7.2, 6.8) and laid == [fig]
 
@@ -431,7 +458,8 @@ def test_polar_hatches_exactly_the_cells_above_the_limit(tmp_path, limit):
         bad = [(j, i) for j in range(3) for i in range(5) if z[j, i] > limit]
     want = [(np.radians(TH_E[i]), R_E[j], np.radians(TH_E[i + 1] - TH_E[i]), R_E[j + 1] - R_E[j]) for j, i in bad]
     np.testing.assert_allclose(_rects(ax), _sorted_rows(want), rtol=1e-12, atol=1e-15)
-    assert all(p.get_hatch() == "xx" and not p.get_fill() and p.get_linewidth() == 0 for p in ax.patches)
+    assert all(p.get_hatch() == "xx" and not p.get_fill() and p.get_linewidth() == 0
+               and p.get_edgecolor() == (1.0, 0.0, 0.0, 1.0) for p in ax.patches)
     assert _colorbar_label(fig) == f"p95_pointing_error_deg [deg]\nhatched: > limit {limit:g}"
 
 
