@@ -60,7 +60,7 @@ def _label(name: str) -> str:
 def _parse_value(raw: str, values: Sequence[Any]) -> Any:
     """A ``--select`` value matched against a path's swept values."""
     for v in values:
-        if str(v) == raw or json.dumps(v) == raw:
+        if str(v) == raw or json.dumps(v) == raw or _cell(v) == raw:  # _cell: as the table and ticks write it
             return v
         if isinstance(v, (int, float)) and not isinstance(v, bool):
             try:
@@ -305,16 +305,20 @@ def plot_sweep(out: str | Path, figure: str | None = None, *, plots: str | Path 
         Draw a polar diagram swept over [0, 180] on both sides (assumes the response to
         waves from port equals that from starboard; the title says so).
     kind : {"polar", "heatmap", "both"}
-        "both" skips the polar diagram (with a note) when its paths are not swept.
+        "both" skips the polar diagram quietly (no file, no error) when its paths are
+        not swept and ``angle`` was not given.
 
     Raises
     ------
     PlotError
-        A path that is not swept, a figure that is not a column, no results yet.
+        A path that is not swept, a figure that is not a column, no results yet, an
+        unknown ``reduce`` or ``kind``.
     """
     plots = Path(plots or out)
     if reduce not in ("mean", "max", "min"):
         raise PlotError(f"reduce must be mean, max or min, got {reduce!r}")
+    if kind not in ("polar", "heatmap", "both"):
+        raise PlotError(f"kind must be polar, heatmap or both, got {kind!r}")
     cube = _Cube(out)
     fig_name = cube.figure(figure) if figure else cube.default_figure()
     select = dict(select or {})
@@ -333,8 +337,8 @@ def plot_sweep(out: str | Path, figure: str | None = None, *, plots: str | Path 
             cube.swept(a or "motion.wave_heading_deg", "--angle")
             cube.swept(radius, "--radius")
         if ok:
-            by_path = by or ("motion.sea_state" if "motion.sea_state" in cube.grid
-                             and "motion.sea_state" not in select else None)
+            by_path = cube.swept(by, "by") if by else ("motion.sea_state" if "motion.sea_state" in cube.grid
+                                                        and "motion.sea_state" not in select else None)
             values = cube.grid[by_path] if by_path else [None]
             for v in values:
                 sel = dict(select, **({by_path: v} if by_path else {}))
@@ -346,7 +350,8 @@ def plot_sweep(out: str | Path, figure: str | None = None, *, plots: str | Path 
                 written.append(path)
     if kind in ("heatmap", "both"):
         free = [p for p in cube.grid if not p.split(".")[-1].endswith("seed") and p not in select]
-        hx, hy = x or (free[0] if free else None), y or next((p for p in free if p != (x or free[0])), None)
+        hx = x or next((p for p in free if p != y), None)  # a --y alone is not also the default x
+        hy = y or next((p for p in free if p != hx), None)
         if hx is None or hy is None:
             raise PlotError("a heat map needs two swept paths; give --x and --y")
         cube.swept(hx, "--x")
