@@ -121,8 +121,10 @@ def geodetic_to_ned(lat, lon, height, lat0, lon0, height0) -> np.ndarray:
 def ned_to_geodetic(ned, lat0, lon0, height0):
     """NED points [m, shape ``S + (3,)``] at (lat0, lon0, height0) to ``(lat, lon, height)``."""
     ned = np.asarray(ned, dtype=float)
-    lat, lon, h = pymap3d.ned2geodetic(ned[..., 0], ned[..., 1], ned[..., 2], lat0, lon0,
-                                       height0, deg=False)
+    # broadcast first: pymap3d's ecef2geodetic indexes its arrays with masks of the
+    # broadcast shape (a batch of lon0 with one NED point was an IndexError)
+    n, e, d, lat0, lon0, height0 = _full(ned[..., 0], ned[..., 1], ned[..., 2], lat0, lon0, height0)
+    lat, lon, h = pymap3d.ned2geodetic(n, e, d, lat0, lon0, height0, deg=False)
     return np.asarray(lat, float), np.asarray(lon, float), np.asarray(h, float)
 
 

@@ -88,6 +88,40 @@ def test_solve_geodetic_batch_and_ned_target_at_the_ship():
     assert all(h > 3000.0 for h in out["sight"]["target_alt_m"])
 
 
+@pytest.mark.parametrize("target_m", [[1000.0, 0.0, -1000.0], [[1000.0, 0.0, -1000.0]]])
+def test_solve_batch_of_longitudes_with_one_ned_target(target_m):
+    """A batch of ship longitudes with one NED target (or a batch of one) broadcasts: it
+    was a 500 (pymap3d's ecef2geodetic indexes a 0-d array with the batch's mask). The
+    ellipsoid is symmetric about its axis, so every longitude gives the same answer: the
+    target 45 deg up dead ahead in the tangent frame, at pymap3d's height."""
+    b = {"mast": POINT_MAST, "ship": {"lat_deg": 10.0, "lon_deg": [20.0, 21.0, -170.0]}, "target_m": target_m}
+    r = solve(b)
+    assert r.status_code == 200, r.text
+    out = r.json()
+    assert out["samples"] == 3 and out["earth"] == "wgs84"
+    np.testing.assert_allclose(out["command"]["elevation_deg"], 45.0, rtol=1e-12)
+    np.testing.assert_allclose(out["command"]["azimuth_deg"], 0.0, atol=1e-9)
+    np.testing.assert_allclose(out["range_m"], 1000.0 * math.sqrt(2.0), rtol=1e-12)
+    _, _, h = pm.ned2geodetic(1000.0, 0.0, -1000.0, 10.0, 20.0, 0.0)
+    np.testing.assert_allclose(out["sight"]["target_alt_m"], h, rtol=1e-9)
+
+
+def test_solve_geodetic_ship_ned_target_on_the_flat_earth():
+    """earth 'flat' with a geodetic ship and target_m: the flat plane at the ship, so the
+    target's height is the ship's minus its z exactly (docs/api.md, ``earth``); 'wgs84'
+    puts the same NED point in the tangent frame, higher above the curved sea."""
+    b = {"mast": POINT_MAST, "ship": {"lat_deg": 10.0, "lon_deg": 20.0, "alt_m": 5.0},
+         "target_m": [10000.0, 0.0, -1000.0]}
+    flat = solve({**b, "earth": "flat"}).json()
+    assert flat["earth"] == "flat"
+    assert flat["sight"]["target_alt_m"] == 1005.0 and flat["sight"]["antenna_alt_m"] == 5.0
+    assert flat["command"]["elevation_deg"] == pytest.approx(math.degrees(math.atan2(1000.0, 10000.0)), rel=1e-12)
+    wgs = solve(b).json()
+    assert wgs["earth"] == "wgs84"
+    _, _, h = pm.ned2geodetic(10000.0, 0.0, -1000.0, 10.0, 20.0, 5.0)
+    assert wgs["sight"]["target_alt_m"] == pytest.approx(h, rel=1e-9) and h > 1012.0  # 1005 + d²/2R
+
+
 def test_solve_horizon_flag():
     far = solve(_geo_body(dist=600e3, alt=3000.0)).json()
     assert far["sight"]["below_horizon"] is True and far["sight"]["clearance_m"] < 0
@@ -112,7 +146,9 @@ def test_solve_bad_geodetic_input_names_the_field(change, loc):
 
 def test_solve_mixed_forms_are_refused():
     ned_ship = {"position_m": [0, 0, 0]}
-    assert_422(solve({**_geo_body(), "ship": ned_ship}), ("body", "target"), "geodetic ship")
+    r = solve({**_geo_body(), "ship": ned_ship})
+    assert r.json()["detail"] == [{"type": "value_error", "loc": ["body", "target"],
+                                   "msg": "a geodetic target needs a geodetic ship (ship.lat_deg, ship.lon_deg)"}]
     assert_422(solve({"mast": POINT_MAST, "ship": ned_ship, "target_m": [1e3, 0, 0], "earth": "wgs84"}),
                ("body", "earth"))
     assert_422(solve({"mast": POINT_MAST, "ship": {**ned_ship, "lat_deg": 1.0, "lon_deg": 1.0},
