@@ -142,6 +142,42 @@ def test_platform_presets_listed_with_sources_and_runnable():
                 np.testing.assert_allclose(back["servo"].axes[key], val, rtol=1e-15)
 
 
+def test_platforms_answer_has_the_documented_fields():
+    """docs/api.md: {"platforms": [{"name", "description", "sources", "sensor", "servo",
+    "inhibit"}, ...]}; the route writes its JSON itself, so the shape is checked here."""
+    items = C.get("/platforms").json()["platforms"]
+    for p in items:
+        assert set(p) == {"name", "description", "sources", "sensor", "servo", "inhibit"}, p.keys()
+        assert p["description"] == core.PLATFORMS[p["name"]].description
+    schemas.PlatformList.model_validate({"platforms": items})
+    assert items[1]["description"].startswith("A commercial stabilised marine satcom antenna")
+
+
+def test_a_servo_reads_per_axis_only_where_its_axes_differ_and_unlimited_as_null():
+    """servo_to_wire (presets, GET /platforms, tacan simulate --platform): one value when
+    the three axes agree, else {"alpha", "gamma", "beta"}, even when only alpha differs;
+    an unlimited rate or acceleration (inf in the core) reads null. Figures by hand."""
+    servo = core.Servo(natural_frequency={"alpha": 2 * math.pi * 2.0, "gamma": 2 * math.pi * 4.0,
+                                          "beta": 2 * math.pi * 4.0},
+                       damping=(0.5, 0.7, 0.7), rate_limit={"alpha": 10 * DEG}, acceleration_limit=None,
+                       feedforward={"alpha": False})
+    wire = convert.servo_to_wire(servo)
+    assert set(wire["natural_frequency_hz"]) == {"alpha", "gamma", "beta"}
+    assert wire["natural_frequency_hz"]["alpha"] == pytest.approx(2.0, rel=1e-15)
+    assert wire["natural_frequency_hz"]["gamma"] == wire["natural_frequency_hz"]["beta"] == pytest.approx(4.0,
+                                                                                                          rel=1e-15)
+    assert wire["damping"] == {"alpha": 0.5, "gamma": 0.7, "beta": 0.7}
+    assert wire["rate_limit_deg_s"]["gamma"] is None and wire["rate_limit_deg_s"]["beta"] is None
+    assert wire["rate_limit_deg_s"]["alpha"] == pytest.approx(10.0, rel=1e-15)
+    assert wire["acceleration_limit_deg_s2"] is None and wire["travel_deg"] is None
+    assert wire["feedforward"] == {"alpha": False, "gamma": True, "beta": True}
+    uniform = convert.servo_to_wire(core.Servo(natural_frequency=2 * math.pi * 3.0, rate_limit=20 * DEG))
+    assert uniform["natural_frequency_hz"] == pytest.approx(3.0, rel=1e-15) and uniform["damping"] == 0.7
+    assert uniform["rate_limit_deg_s"] == pytest.approx(20.0, rel=1e-15) and uniform["feedforward"] is True
+    # and the wire form is a valid ServoIn (null per-axis limits: unlimited)
+    schemas.ServoIn.model_validate(wire)
+
+
 def test_openapi_documents_the_new_fields():
     spec = C.get("/openapi.json").json()
     comp = spec["components"]["schemas"]
