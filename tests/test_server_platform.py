@@ -178,6 +178,15 @@ def test_a_servo_reads_per_axis_only_where_its_axes_differ_and_unlimited_as_null
     schemas.ServoIn.model_validate(wire)
 
 
+def test_a_null_per_axis_setting_is_refused_naming_the_field():
+    r = run({"scenario": "frigate-ss5-harmonic", "duration_s": 1,
+             "servo": {"natural_frequency_hz": 2, "damping": None}})
+    assert r.status_code == 422
+    (d,) = r.json()["detail"]
+    assert (d["type"], d["loc"], d["msg"]) == ("null_type", ["body", "servo", "damping"],
+                                               "must not be null: give a value, or leave the field out")
+
+
 def test_openapi_documents_the_new_fields():
     spec = C.get("/openapi.json").json()
     comp = spec["components"]["schemas"]

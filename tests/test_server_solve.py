@@ -167,6 +167,40 @@ def test_schema_errors_name_the_field(field, value, loc):
     assert_422(post(body(**{field: value})), loc)
 
 
+HUGE_INT = "2" + "0" * 308  # an integer literal >= 2**1024: no float holds it
+
+
+@pytest.mark.parametrize("field, literal, kind, msg", [
+    # batch numbers (NumberOrList): ship.roll_deg, bound 1e6 deg
+    ("roll_deg", "NaN", "finite_number", "must be a finite number"),
+    ("roll_deg", "[1, [2, 3]]", "number_type", "expected a flat list of numbers"),      # ragged
+    ("roll_deg", "[[1, 2], [3, 4]]", "number_type", "expected a flat list of numbers"),  # 2-D
+    ("roll_deg", "[0, 3, -2e6]", "less_than_equal", "must be within ±1e+06 deg; out of range at index [2]"),
+    ("roll_deg", f"[1, {2**70}]", "less_than_equal", "must be within ±1e+06 deg; out of range at index [1]"),
+    ("roll_deg", f"[1.0, {HUGE_INT}]", "less_than_equal", "must be within ±1e+06 deg"),
+    ("roll_deg", "[1, null]", "number_type", "expected numbers"),
+    ("roll_deg", '[1, "a"]', "number_type", "expected numbers"),
+    # vectors (VectorOrBatch): ship.position_m, bound 1e8 m
+    ("position_m", "[1, NaN, 3]", "finite_number", "must be finite numbers"),
+    ("position_m", "[1, true, 3]", "number_type", "expected numbers, got a boolean"),
+    ("position_m", '[1, "a", 3]', "number_type", "expected numbers"),
+    ("position_m", "[1, 2]", "vector_type", "expected [x, y, z] or a list of [x, y, z], got shape [2]"),
+    ("position_m", "[[1, 2, 3], [4, 5, -2e8]]", "less_than_equal",
+     "must be within ±1e+08 m; out of range at index [1, 2]"),
+])
+def test_batch_field_errors_have_their_type_and_message(field, literal, kind, msg):
+    """docs/api.md: a 422 entry is {"type", "loc", "msg"}; the batch fields' own validators
+    give pydantic's type names (finite_number, number_type, less_than_equal) or vector_type,
+    and a message with the bound and unit and, for a list, the first bad index."""
+    old = '"roll_deg": 10' if field == "roll_deg" else '"position_m": [200, 100, -2]'
+    text = json.dumps(PAPER_SOLVE).replace(old, f'"{field}": {literal}')
+    assert literal in text
+    r = C.post("/solve", content=text, headers={"content-type": "application/json"})
+    assert r.status_code == 422, r.text
+    (d,) = r.json()["detail"]
+    assert (d["type"], d["loc"], d["msg"]) == (kind, ["body", "ship", field], msg)
+
+
 def test_missing_fields_are_named():
     r = post({"ship": {"position_m": [0, 0, 0]}})
     assert_422(r, ("body", "mast"), "required")
