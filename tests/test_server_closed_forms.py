@@ -216,6 +216,23 @@ def test_simulate_bounds_name_the_exact_field(patch, loc):
     assert [d["loc"] for d in r.json()["detail"]] == [loc], r.json()["detail"]
 
 
+@pytest.mark.parametrize("patch, loc, kind, ctx", [
+    ({"mast": {"offset_m": -1e-9}}, ["body", "mast", "offset_m"], "greater_than_equal", {"ge": 0.0}),
+    ({"mast": {"height_m": -1e-9}}, ["body", "mast", "height_m"], "greater_than_equal", {"ge": 0.0}),
+    ({"duration_s": 0}, ["body", "duration_s"], "greater_than", {"gt": 0.0}),
+    ({"rate_hz": -1}, ["body", "rate_hz"], "greater_than", {"gt": 0.0}),
+    ({"motion": {"roll": {"amplitude_deg": 1, "period_s": 0}}}, ["body", "motion", "roll", "period_s"],
+     "greater_than", {"gt": 0.0}),
+])
+def test_simulate_lower_bounds_are_the_schemas(patch, loc, kind, ctx):
+    """docs/api.md's bounds: offset_m, height_m >= 0; duration_s, rate_hz, a harmonic
+    period > 0: refused by the schema itself (pydantic's type and ctx), not later."""
+    r = C.post("/simulate", json={"scenario": "paper-case-1", "duration_s": 1, **patch})
+    assert r.status_code == 422, r.text
+    (d,) = r.json()["detail"]
+    assert (d["loc"], d["type"], d["ctx"]) == (loc, kind, ctx), d
+
+
 # ------------------------------------------------------------------ /solve conversions
 def solve(body):
     r = C.post("/solve", json=body)

@@ -117,6 +117,64 @@ def test_a_generated_client_body_runs():
     assert p["rate_hz"] == sc.rate and p["compensation"] == {"lever_arm": False, "translation": True}
 
 
+def test_every_simulate_field_may_be_omitted_in_the_schema():
+    """docs/api.md: every /simulate field may be omitted (an override keeps the preset's
+    value), nested objects included: no object schema of the body lists required fields."""
+    seen, required = set(), []
+
+    def walk(s, path):
+        if isinstance(s, list):
+            for v in s:
+                walk(v, path)
+        elif isinstance(s, dict):
+            if "$ref" in s:
+                name = s["$ref"].rsplit("/", 1)[1]
+                if name not in seen:
+                    seen.add(name)
+                    walk(SPEC["components"]["schemas"][name], path + (name,))
+                return
+            if s.get("required"):
+                required.append((path, s["required"]))
+            for k, v in s.items():
+                walk(v, path + (k,))
+
+    walk(SIMULATE_SCHEMA, ())
+    assert required == []
+    assert {"SensorInOverride", "ServoInOverride", "InhibitInOverride", "MastInOverride"} <= seen
+
+
+def _num(bound, unit):
+    return {"type": "number", "minimum": -bound, "maximum": bound, "description": unit}
+
+
+def test_batch_fields_schema_is_one_value_or_a_non_empty_list():
+    """The hand-written schema of the batch fields: a number or a list of at least one
+    (docs/api.md: one value or a list), a vector [x, y, z] or a list of at least one, with
+    the field's description."""
+    ship = SPEC["components"]["schemas"]["ShipIn"]["properties"]
+    roll = ship["roll_deg"]
+    assert roll["anyOf"] == [_num(1e6, "deg"), {"type": "array", "items": _num(1e6, "deg"), "minItems": 1}]
+    assert roll["description"] == "φ [deg]: roll about the bow axis, starboard down +"
+    vec = {"type": "array", "items": _num(1e8, "m"), "minItems": 3, "maxItems": 3}
+    pos = ship["position_m"]
+    assert pos["description"] == "h [m, NED]: [x, y, z] or [[x, y, z], ...]"
+    (batch,) = [a for a in pos["anyOf"] if a.get("type") != "null"]
+    assert batch["anyOf"] == [vec, {"type": "array", "items": vec, "minItems": 1}]
+    assert {"type": "null"} in pos["anyOf"]
+    lat = ship["lat_deg"]
+    assert lat["description"] == "h's geodetic latitude [deg], WGS-84"
+
+
+def test_per_axis_settings_describe_each_axis():
+    comp = SPEC["components"]["schemas"]
+    for model, unit in (("FrequencyAxesIn", "Hz"), ("RateLimitAxesIn", "deg/s"), ("DampingAxesIn", "-")):
+        props = comp[model]["properties"]
+        assert list(props) == ["alpha", "gamma", "beta"]
+        for axis in props:
+            assert props[axis]["description"] == f"{axis} axis [{unit}]; absent: the default"
+        assert comp[model]["additionalProperties"] is False
+
+
 # ------------------------------------------------------------------ huge integers
 SOLVE_NUMBER_FIELDS = [("mast", "offset_m"), ("mast", "bearing_deg"), ("mast", "height_m"),
                        ("ship", "heading_deg"), ("ship", "roll_deg"), ("ship", "pitch_deg"), ("ship", "yaw_deg")]

@@ -187,6 +187,15 @@ def test_a_null_per_axis_setting_is_refused_naming_the_field():
                                                "must not be null: give a value, or leave the field out")
 
 
+def test_an_unknown_axis_is_refused_naming_it():
+    r = run({"scenario": "frigate-ss5-harmonic", "duration_s": 1,
+             "servo": {"natural_frequency_hz": {"alpha": 2, "delta": 3}}})
+    assert r.status_code == 422, r.text
+    extra = [d for d in r.json()["detail"] if d["type"] == "extra_forbidden"]
+    assert [d["loc"][-1] for d in extra] == ["delta"] and extra[0]["loc"][:3] == ["body", "servo",
+                                                                                 "natural_frequency_hz"]
+
+
 def test_openapi_documents_the_new_fields():
     spec = C.get("/openapi.json").json()
     comp = spec["components"]["schemas"]
