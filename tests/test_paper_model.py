@@ -148,3 +148,165 @@ def test_errata_demonstrations_run_and_show_the_printed_cost():
     with pytest.raises(ValueError, match="erratum: unknown id"):
         run_demo("E999")
     assert "E21" in run_demo()
+
+
+# ------------------------------------------------ closed forms of the reproduction (docs/reproduction.md)
+# Written out here with their own matrices (passive, eq. 11), independent of tacan_core:
+# T1 = Rx(φ) Ry(θ) Rz(ψ); heading to geographic Rz(K)ᵀ; the platform centre f = h + Rz(K)ᵀ r
+# without the lever arm, h + Rz(K)ᵀ T1ᵀ r with it, r = (S cos P, −S sin P, −H) in ship axes;
+# the command (Ψk, βk) the azimuth and elevation of a − f in heading axes; the gimbal of
+# T = Ry(βk) Rz(Ψk) T1ᵀ = Ry(β) Rx(γ) Rz(α): α = atan2(−T10, T11), γ = asin T12,
+# β = atan2(−T02, T22). An exact gimbal realises its command's direction, so its pointing
+# error is the angle between a − f_command and a − f_true.
+
+def _rot(axis, a):
+    a = np.asarray(a, float)
+    c, s, o, z = np.cos(a), np.sin(a), np.ones_like(a), np.zeros_like(a)
+    m = {"x": [[o, z, z], [z, c, s], [z, -s, c]], "y": [[c, z, -s], [z, o, z], [s, z, c]],
+         "z": [[c, s, z], [-s, c, z], [z, z, o]]}[axis]
+    return np.moveaxis(np.array(m), (0, 1), (-2, -1))
+
+
+def _wrap(x):
+    return (np.asarray(x) + np.pi) % (2 * np.pi) - np.pi
+
+
+def _angle(u, v):
+    return np.arctan2(np.linalg.norm(np.cross(u, v), axis=-1), np.sum(u * v, axis=-1))
+
+
+class _Case:
+    """A paper case (S = 50 m, P = π/3, H = 30 m, K = π/6, section 4's motion, 20 s at
+    100 Hz) in closed form; ``speed`` [m/s] sails the ship on its heading."""
+
+    S, P, H, K = 50.0, math.pi / 3, 30.0, math.pi / 6
+
+    def __init__(self, h0, a, speed=0.0):
+        self.t = np.arange(2000) / 100.0
+        t = self.t
+        self.roll, self.pitch = np.sin(2 * np.pi * t / 6.5), 0.5 * np.sin(2 * np.pi * t / 3.5)
+        self.yaw = 0.5 * np.sin(2 * np.pi * t / 10.0)
+        self.t1 = _rot("x", self.roll) @ _rot("y", self.pitch) @ _rot("z", self.yaw)
+        self.h0, self.a = np.array(h0, float), np.array(a, float)
+        self.h = self.h0 + speed * t[:, None] * np.array([math.cos(self.K), math.sin(self.K), 0.0])
+        self.r = np.array([self.S * math.cos(self.P), -self.S * math.sin(self.P), -self.H])
+        self.ck = _rot("z", self.K)
+
+    def centre(self, lever_arm, h=None):
+        h = self.h if h is None else h
+        off = np.einsum("nji,j->ni", self.t1, self.r) if lever_arm else self.r
+        return np.broadcast_to(h + off @ self.ck, self.h.shape)    # off @ Rz(K) = Rz(K)ᵀ off
+
+    def gimbal(self, f):
+        v = (self.a - f) @ self.ck.T
+        az, el = np.arctan2(v[:, 1], v[:, 0]), np.arctan2(-v[:, 2], np.hypot(v[:, 0], v[:, 1]))
+        t = _rot("y", el) @ _rot("z", az) @ np.swapaxes(self.t1, -1, -2)
+        return {"dalpha": np.arctan2(-t[:, 1, 0], t[:, 1, 1]), "dbeta": np.arctan2(-t[:, 0, 2], t[:, 2, 2]),
+                "dgamma": np.arcsin(t[:, 1, 2])}
+
+    def deltas(self, f_on, f_off):
+        on, off = self.gimbal(f_on), self.gimbal(f_off)
+        return {k: _wrap(on[k] - off[k]) for k in on}
+
+    def miss(self, f_command, f_true):
+        return _angle(self.a - f_command, self.a - f_true)
+
+
+CASE1_CF = dict(h0=(200.0, 100.0, -2.0), a=(1000.0, 500.0, -150.0))
+CASE2_CF = dict(h0=(800.0, 800.0, -3.0), a=(10000.0, 6000.0, -250.0))
+
+
+def _max_rms_deg(x):
+    d = np.degrees(x)
+    return np.abs(d).max(), math.sqrt(np.mean(d * d))
+
+
+def test_reproduce_case_series_and_tables_equal_the_closed_forms():
+    """reproduce_case's series, its figure-6/7 tables and its pointing errors against the
+    closed forms above; the printed lever arm's (6.36°, docs/reproduction.md) against
+    f = h + Rz(K)ᵀ r + (T1 r* − r*), r* = (S cos P, −S sin P, +H) (errata E10)."""
+    from tacan_core.reproduce import reproduce_case
+    rep = reproduce_case("paper-case-1")
+    s = rep.series
+    still, moving = _Case(**CASE1_CF), _Case(**CASE1_CF, speed=10.0)
+    assert set(s) == {"t", "roll", "pitch", "yaw", "dPsi_k", "dbeta_k",
+                      *(f"{w}_{m}_d{k}" for w in ("lever", "trans") for m in ("paper", "exact")
+                        for k in ("alpha", "beta", "gamma")),
+                      *(f"err_{i}" for i in range(5))}
+    np.testing.assert_array_equal(s["t"], still.t)
+    for k in ("roll", "pitch", "yaw"):
+        np.testing.assert_allclose(s[k], getattr(still, k), rtol=0, atol=1e-14)
+    assert np.abs(s["dPsi_k"]).max() < 1e-14 and np.abs(s["dbeta_k"]).max() < 1e-14
+    assert rep.section4["dPsi_k"].max_deg < 1e-12 and rep.section4["dbeta_k"].max_deg < 1e-12
+    lever = still.deltas(still.centre(True), still.centre(False))
+    trans = moving.deltas(moving.centre(False), moving.centre(False, h=moving.h0))
+    for k, v in lever.items():
+        np.testing.assert_allclose(s[f"lever_exact_{k}"], v, rtol=0, atol=1e-13)
+        assert (rep.lever_arm["exact"][k].max_deg, rep.lever_arm["exact"][k].rms_deg) == \
+            pytest.approx(_max_rms_deg(v), rel=1e-9)
+    for k, v in trans.items():
+        np.testing.assert_allclose(s[f"trans_exact_{k}"], v, rtol=0, atol=1e-13)
+        for m in ("exact", "paper"):   # lever arm off, target to starboard: (1), (3) are exact
+            assert (rep.translation[m][k].max_deg, rep.translation[m][k].rms_deg) == \
+                pytest.approx(_max_rms_deg(v), rel=1e-9)
+    r_star = still.r * (1, 1, -1)
+    printed_f = still.centre(False) + np.einsum("nij,j->ni", still.t1, r_star) - r_star
+    misses = {"none (lever arm off)": still.miss(still.centre(False), still.centre(True)),
+              "printed lever-arm compensation": still.miss(printed_f, still.centre(True)),
+              "moving 10 m/s, translation uncompensated":
+                  moving.miss(moving.centre(True, h=moving.h0), moving.centre(True))}
+    assert list(rep.pointing) == ["none (lever arm off)", "printed lever-arm compensation",
+                                  "exact lever-arm compensation",
+                                  "moving 10 m/s, translation uncompensated",
+                                  "moving 10 m/s, translation compensated"]
+    for i, (key, stat) in enumerate(rep.pointing.items()):
+        if key in misses:
+            np.testing.assert_allclose(s[f"err_{i}"], misses[key], rtol=0, atol=1e-13)
+            assert (stat.max_deg, stat.rms_deg) == pytest.approx(_max_rms_deg(misses[key]), rel=1e-9)
+        else:                                      # the two exact compensations: rounding
+            assert np.abs(s[f"err_{i}"]).max() < 1e-14 and stat.max_deg < 1e-12
+    assert rep.pointing["none (lever arm off)"].max_deg == pytest.approx(3.98, abs=0.005)
+
+
+def test_reproduce_case_compensates_the_translation_of_a_sailing_ship(monkeypatch):
+    """reproduce_case takes any scenario by name: on case 1 with the ship under way at 4 m/s
+    its figure-5/6 runs keep the command on the ship (translation compensated), so the exact
+    lever-arm row stays at rounding and the no-compensation row is the lever arm's alone."""
+    from tacan_core import reproduce
+    case1 = SCENARIOS["paper-case-1"]
+    sailing = dataclasses.replace(case1, name="case-1-sailing",
+                                  track=dataclasses.replace(case1.track, speed=4.0))
+    monkeypatch.setitem(reproduce.SCENARIOS, "case-1-sailing", sailing)
+    rep = reproduce.reproduce_case("case-1-sailing")
+    cf = _Case(**CASE1_CF, speed=4.0)
+    assert rep.pointing["exact lever-arm compensation"].max_deg < 1e-12
+    assert rep.pointing["none (lever arm off)"].max_deg == pytest.approx(
+        np.degrees(cf.miss(cf.centre(False), cf.centre(True)).max()), rel=1e-9)
+
+
+def _doc_table(path):
+    rows = [ln for ln in path.read_text().splitlines() if ln.startswith("| ")]
+    return [[c.strip() for c in ln.strip("|").split("|")] for ln in rows]
+
+
+def test_format_markdown_is_the_table_of_docs_reproduction():
+    """The table of docs/reproduction.md: the same header, rows and order; each figure to
+    its three significant digits, the rounding-level ones (< 1e-12°) as rounding."""
+    from pathlib import Path
+    from tacan_core.reproduce import format_markdown
+    md = format_markdown(reproduction())
+    lines = md.splitlines()
+    assert md.endswith("\n") and lines[1] == "|---|---:|---:|---:|---:|"
+    doc = _doc_table(Path(__file__).resolve().parents[1] / "docs" / "reproduction.md")
+    got = [[c.strip() for c in ln.strip("|").split("|")] for ln in lines if ln.startswith("| ")]
+    assert len(got) == len(doc) == 20 and got[0] == doc[0]
+    assert doc[0] == ["quantity", "paper-case-1 max", "paper-case-1 RMS", "paper-case-2 max",
+                      "paper-case-2 RMS"]
+    for g, d in zip(got[1:], doc[1:]):
+        assert g[0] == d[0]
+        for gv, dv in zip(g[1:], d[1:]):
+            if float(dv) < 1e-12:
+                assert float(gv) < 1e-12, (g[0], gv, dv)
+            else:
+                assert gv == dv, (g[0], gv, dv)
+    assert got[5][0] == "fig. 6 lever arm, paper: Δγ" and got[12][0] == "fig. 7 translation, exact: Δα"
