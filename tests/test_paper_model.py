@@ -310,3 +310,80 @@ def test_format_markdown_is_the_table_of_docs_reproduction():
             else:
                 assert gv == dv, (g[0], gv, dv)
     assert got[5][0] == "fig. 6 lever arm, paper: Δγ" and got[12][0] == "fig. 7 translation, exact: Δα"
+
+
+def _png_size(path):
+    head = path.read_bytes()[:24]
+    assert head[:8] == b"\x89PNG\r\n\x1a\n"
+    return int.from_bytes(head[16:20], "big"), int.from_bytes(head[20:24], "big")
+
+
+def test_write_plots_panels_hold_the_series(tmp_path, monkeypatch):
+    """write_plots on case 1 into an existing directory: four PNGs (10 in × 3 in per panel at
+    90 dpi), each panel titled, labelled and holding the series it names (the attitude of
+    section 4 and the lever arm's Δα, Δβ, Δγ against the closed forms above), lines in
+    distinct styles, the legend outside the axes to their right and inside the figure, the
+    pointing error also on a log scale."""
+    from tacan_core import reproduce
+    plt = reproduce.plotting()
+    figures, close = [], plt.close
+    monkeypatch.setattr(plt, "close", figures.append)      # keep them open to read them
+    rep = reproduce.reproduce_case("paper-case-1")
+    written = reproduce.write_plots([rep], tmp_path)
+    names = ["fig5", "fig6", "fig7", "pointing"]
+    assert written == [str(tmp_path / f"paper-case-1-{n}.png") for n in names]
+    try:
+        assert [_png_size(tmp_path / f"paper-case-1-{n}.png") for n in names] == [(900, 540)] * 4
+        cf = _Case(**CASE1_CF)
+        lever = cf.deltas(cf.centre(True), cf.centre(False))
+        deltas = [("Δα", "dalpha"), ("Δβ", "dbeta"), ("Δγ", "dgamma")]
+        expected = {   # figure -> [(title, ylabel, log, [(label, closed form or None)])]
+            "fig5": [("attitude", "angle [rad]", False,
+                      [("φ roll", cf.roll), ("θ pitch", cf.pitch), ("ψ yaw", cf.yaw)]),
+                     ("section-4 check", "ΔΨk, Δβk [deg]", False, [("ΔΨk", None), ("Δβk", None)])],
+            "fig6": [("lever arm, paper model", "Δα, Δβ, Δγ [deg]", False,
+                      [(sym, None) for sym, _ in deltas]),
+                     ("lever arm, exact model", "Δα, Δβ, Δγ [deg]", False,
+                      [(sym, np.degrees(lever[k])) for sym, k in deltas])],
+            "fig7": [(f"translation, {m} model", "Δα, Δβ, Δγ [deg]", False,
+                      [(sym, None) for sym, _ in deltas]) for m in ("paper", "exact")],
+        }
+        peaks = ["none (lever arm off) (max 4°)", "printed lever-arm compensation (max 6.4°)",
+                 "exact lever-arm compensation (max 2e-14°)",
+                 "moving 10 m/s, translation uncompensated (max 2.5°)",
+                 "moving 10 m/s, translation compensated (max 2e-14°)"]
+        expected["pointing"] = [
+            ("pointing error", "pointing error [deg]", False, [(p, None) for p in peaks]),
+            ("pointing error, log scale (the near-zero lines apart)", "pointing error [deg]", True,
+             [(p, None) for p in peaks])]
+        styles = ["-", "--", "-.", ":"]
+        assert len(figures) == 4
+        for fig, name in zip(figures, names):
+            assert len(fig.axes) == len(expected[name])
+            fig.canvas.draw()
+            width = fig.bbox.width
+            for ax, (title, ylabel, log, lines) in zip(fig.axes, expected[name]):
+                assert ax.get_title() == f"paper-case-1: {title}"
+                assert (ax.get_xlabel(), ax.get_ylabel()) == ("t [s]", ylabel)
+                assert ax.get_yscale() == ("log" if log else "linear")
+                got = ax.get_lines()
+                assert [ln.get_label() for ln in got] == [label for label, _ in lines]
+                assert [ln.get_linestyle() for ln in got][:4] == styles[:len(got)]
+                for ln, (_, y) in zip(got, lines):
+                    np.testing.assert_array_equal(ln.get_xdata(), cf.t)
+                    if y is not None:
+                        np.testing.assert_allclose(ln.get_ydata(), y, rtol=0, atol=1e-11)
+                    if log:
+                        assert np.min(ln.get_ydata()) >= 1e-17
+                legend = ax.get_legend()
+                assert [tx.get_text() for tx in legend.get_texts()] == [label for label, _ in lines]
+                box, axbox = legend.get_window_extent(), ax.get_window_extent()
+                assert axbox.x1 < box.x0 < axbox.x1 + 0.02 * width and box.x1 <= width
+                assert box.y1 == pytest.approx(axbox.y1, abs=1.0)
+        # the log panel's compensated lines sit at rounding, the uncompensated at their peak
+        log_lines = figures[3].axes[1].get_lines()
+        assert np.max(log_lines[2].get_ydata()) < 1e-12
+        assert np.max(log_lines[0].get_ydata()) == pytest.approx(3.98, abs=0.005)
+    finally:
+        for fig in figures:
+            close(fig)
