@@ -387,3 +387,196 @@ def test_write_plots_panels_hold_the_series(tmp_path, monkeypatch):
     finally:
         for fig in figures:
             close(fig)
+
+
+# ------------------------------------------------------------ the errata demonstrations
+# Each demo's whole sentence, with its figures against docs/errata.md's (to the digits it
+# prints) or against a closed form written out here.
+
+_NUM = r"(-?\d+(?:\.\d+)?(?:e[-+]\d+)?)"
+
+
+def _demo(eid, template):
+    """The figures of ``run_demo(eid)``'s demo line, which must read ``template`` with
+    each ``{}`` a number; checks the entry's layout too."""
+    import re
+    from tacan_core.errata import run_demo
+    head, printed, corrected, demo = run_demo(eid).split("\n")
+    assert head.startswith(f"{eid}  ") and printed.startswith("  printed:   ")
+    assert corrected.startswith("  corrected: ") and demo.startswith("  demo:      ")
+    pattern = re.escape(template).replace(re.escape("{}"), _NUM)
+    m = re.fullmatch(pattern, demo.removeprefix("  demo:      "))
+    assert m, (template, demo)
+    return [float(g) for g in m.groups()]
+
+
+def _as_doc(value, printed):
+    """``value`` rounds to docs/errata.md's ``printed`` figure (half a unit of its last digit)."""
+    digits = len(printed.split(".")[1]) if "." in printed else 0
+    assert abs(value - float(printed)) <= 0.5 * 10.0 ** -digits * (1 + 1e-9), (value, printed)
+
+
+def _level_command(h, heading, a, offset=50.0, bearing=math.pi / 3, height=30.0):
+    """(Ψk, βk) [rad] of a − f for a level ship, f the section-3 centre (closed form)."""
+    pk = bearing - heading
+    f = np.array(h) + (offset * math.cos(pk), -offset * math.sin(pk), -height)
+    d = np.array(a) - f
+    return (float(_wrap(math.atan2(d[1], d[0]) - heading)),
+            math.atan2(-d[2], math.hypot(d[0], d[1])))
+
+
+def test_errata_e1_e15_e16_figures():
+    phi, th, psi = 0.8, 0.4, 0.3
+    printed, right, orth, corr = _demo("E1", (
+        "at φ, θ, ψ = 0.8, 0.4, 0.3 rad: printed (10) has T1[0,1] = {}, Rx Ry Rz gives {}; "
+        "printed T1 is not orthogonal (max |T1 T1ᵀ − I| = {}); corrected: {}"))
+    assert printed == pytest.approx(math.sin(psi) * math.sin(th), abs=5e-7)
+    assert right == pytest.approx(math.sin(psi) * math.cos(th), abs=5e-7)
+    _as_doc(orth, "0.118")
+    assert corr < 1e-14
+    t1 = _rot("x", phi) @ _rot("y", th) @ _rot("z", psi)
+    (diff,) = _demo("E15", "at φ, θ, ψ = 0.8, 0.4, 0.3 rad: max |T1 − T1⁻¹| = {}, so (8)'s T T1⁻¹ "
+                           "contradicts (7)'s T T1; (9) follows from (7)")
+    assert diff == pytest.approx(np.abs(t1 - t1.T).max(), abs=5e-4)
+    _as_doc(diff, "1.27")
+    px, py, rx_, ry_, apart = _demo("E16", "case 1: f' with X_a, Y_a is at ({}, {}), with X_h, Y_h "
+                                           "at ({}, {}) (f's foot), {} m apart")
+    pk = math.pi / 3 - math.pi / 6
+    assert (px, py) == pytest.approx((1000 + 50 * math.cos(pk), 500 - 50 * math.sin(pk)), abs=0.005)
+    assert (rx_, ry_) == pytest.approx((200 + 50 * math.cos(pk), 100 - 50 * math.sin(pk)), abs=0.005)
+    assert apart == pytest.approx(math.hypot(800.0, 400.0), abs=0.05)
+    _as_doc(apart, "894")
+
+
+def test_errata_e2_e3_printed_gimbal_cost():
+    tail = "max pointing error over case 1 (exact commands, lever arm on): "
+    printed, right = _demo("E2", tail + "(15) as printed {}°, with the minus {}°")
+    _as_doc(printed, "79.0")
+    assert right < 1e-12
+    printed, right = _demo("E3", tail + "(22) as printed {}°, with cosθ cosφ {}°")
+    _as_doc(printed, "26.6")
+    assert right < 1e-12
+
+
+def test_errata_e4_e5_e6_azimuth_figures():
+    h, k = (200.0, 100.0, -2.0), math.pi / 6
+    los = math.degrees(_level_command(h, k, (1000.0, 500.0, -150.0))[0])
+    printed, right, exact = _demo("E4", (
+        "case 1, ship level: (3) with x_a − x_b gives {}°, with x_h − x_a {}°; the line of "
+        "sight's azimuth is {}° (same magnitude, see E5 for the sign)"))
+    _as_doc(printed, "-19.93")
+    assert right == pytest.approx(-los, rel=1e-5) and exact == pytest.approx(los, rel=1e-5)
+    _as_doc(right, "0.679")
+    port, starboard, worst, none = _demo("E5", (
+        "case 1: (3) evaluates to {}° (positive toward port, like P); the starboard-positive "
+        "azimuth that (4) needs is {}°. Fed unturned into (13)-(15), the max pointing error over "
+        "case 1 (lever arm off) is {}° instead of {}°"))
+    assert port == pytest.approx(-los, rel=1e-5) and starboard == pytest.approx(los, rel=1e-5)
+    _as_doc(worst, "5.29")
+    cf = _Case(**CASE1_CF)
+    assert none == pytest.approx(np.degrees(cf.miss(cf.centre(False), cf.centre(True)).max()), rel=1e-5)
+    targets = ((1000.0, 500.0, -150.0), (-600.0, -300.0, -150.0), (200.0, 1100.0, -150.0))
+    fig = _demo("E6", "ship level at case 1's h, K: " + "; ".join(
+        f"target {t}: paper Ψk {{}}°, exact {{}}°, paper pointing error {{}}°" for t in targets))
+    for i, t in enumerate(targets):
+        paper_az, exact_az, miss = fig[3 * i: 3 * i + 3]
+        az, el = _level_command(h, k, t)
+        assert exact_az == pytest.approx(math.degrees(az), rel=1e-5)
+        if i != 1:
+            assert paper_az == pytest.approx(exact_az, rel=1e-6) and miss < 1e-9
+        else:     # level ship, target above: the same elevation, azimuths apart by δ
+            d = math.radians(paper_az) - az
+            assert miss == pytest.approx(math.degrees(math.acos(
+                math.cos(el) ** 2 * math.cos(d) + math.sin(el) ** 2)), rel=1e-5)
+    _as_doc(fig[3], "66.0")
+    _as_doc(fig[4], "174.0")
+    _as_doc(fig[5], "106.7")
+
+
+def test_errata_e7_e9_elevation_and_alpha_range():
+    _, el = _level_command((200.0, 100.0, -2.0), math.pi / 6, (1000.0, 500.0, 40.0))
+    printed, right, miss = _demo("E7", (
+        "target (1000.0, 500.0, 40.0) below the platform: (1) gives βk = {}°, the line of sight "
+        "is at {}°; paper pointing error {}°"))
+    assert right == pytest.approx(math.degrees(el), rel=1e-5) and printed == pytest.approx(-right, rel=1e-9)
+    assert miss == pytest.approx(-2 * math.degrees(el), rel=1e-5)     # the same azimuth
+    _as_doc(printed, "4.74")
+    _as_doc(miss, "9.48")
+    exact_alpha, printed_alpha, miss = _demo("E9", (
+        "target abaft the beam (-1000.0, 300.0, -200.0): exact α = {}°, (13) gives {}°; "
+        "pointing error {}°"))
+    # ship at the origin, heading 0, roll 0.1; mast straight up 10 m: f = (0, 0, −10)
+    d = np.array([-1000.0, 300.0, -190.0])
+    az, el = math.atan2(d[1], d[0]), math.atan2(-d[2], math.hypot(d[0], d[1]))
+    t = _rot("y", el) @ _rot("z", az) @ _rot("x", 0.1).T
+    alpha = math.degrees(math.atan2(-t[1, 0], t[1, 1]))
+    assert exact_alpha == pytest.approx(alpha, rel=1e-5)
+    assert printed_alpha == pytest.approx(alpha - 180.0, rel=1e-5)
+    _as_doc(exact_alpha, "163.2")
+    _as_doc(printed_alpha, "-16.8")
+    _as_doc(miss, "156.2")
+
+
+def test_errata_e8_arccot_range():
+    right, wrong = _demo("E8", (
+        "section-4 check over case 1: arccot as arctan(1/x) max |ΔΨk| = {}°; arccot with range "
+        "(0, π) max |ΔΨk| = {}° (it fails whenever α < 0)"))
+    assert right < 1e-12 and wrong == pytest.approx(180.0, rel=1e-9)
+
+
+def test_errata_e10_displacement_variants():
+    labels = ("as printed", "T1ᵀ only", "−H only", "turned by K only", "T1ᵀ and −H",
+              "all three corrected")
+    fig = _demo("E10", "max pointing error over case 1 (no compensation: {}°): "
+                + "; ".join(f"{label}: {{}}°" for label in labels))
+    for value, doc in zip(fig, ("3.98", "6.36", "4.23", "6.54", "6.49", "1.20")):
+        _as_doc(value, doc)
+    assert fig[-1] < 1e-11
+    cf = _Case(**CASE1_CF)
+    assert fig[0] == pytest.approx(np.degrees(cf.miss(cf.centre(False), cf.centre(True)).max()), rel=1e-5)
+
+
+def test_errata_e11_e12_e13_displaced_and_translated_commands():
+    (diff,) = _demo("E11", "case 1: βk from (16) with −H differs from (1)'s +H by up to {}°")
+    _as_doc(diff, "4.03")
+    product, ratio, beta = _demo("E12", (
+        "case 1 at t = 0: the printed product horiz × dist = {} m² has no arc-cosine; the ratio "
+        "{} gives βk = {}°, equal to (1)"))
+    f = np.array([200 + 50 * math.cos(math.pi / 6), 100 - 50 * math.sin(math.pi / 6), -32.0])
+    d = np.array([1000.0, 500.0, -150.0]) - f
+    horiz, dist = math.hypot(d[0], d[1]), float(np.linalg.norm(d))
+    assert product == pytest.approx(horiz * dist, rel=5e-4)
+    assert ratio == pytest.approx(horiz / dist, abs=5e-7)
+    assert beta == pytest.approx(math.degrees(math.acos(horiz / dist)), rel=1e-5)
+    _as_doc(beta, "7.74")
+    (diff,) = _demo("E13", "ship moving at 10 m/s turning 0.01 rad/s, 20 s of case 1: "
+                           "max |Ψk'(24) − Ψk(3)| = {}°")
+    assert diff < 1e-10
+
+
+def test_errata_e21_translation_deltas_shrink_with_distance():
+    fig = _demo("E21", (
+        "max |Δα|, |Δβ|, |Δγ| of the translation compensation (exact, 10 m/s): case 1 (target "
+        "~0.9 km): {}°, {}°, {}°; case 2 (~10 km): {}°, {}°, {}°: they shrink with distance"))
+    for value, doc in zip(fig, ("0.234", "2.21", "0.135", "0.0067", "0.024", "0.0038")):
+        _as_doc(value, doc)
+    for i, geometry in enumerate((CASE1_CF, CASE2_CF)):
+        cf = _Case(**geometry, speed=10.0)
+        d = cf.deltas(cf.centre(False), cf.centre(False, h=cf.h0))
+        assert fig[3 * i: 3 * i + 3] == pytest.approx(
+            [np.degrees(np.abs(d[k]).max()) for k in ("dalpha", "dbeta", "dgamma")], rel=5e-3)
+
+
+def test_errata_text_entries_and_unknown_id():
+    from tacan_core.errata import ERRATA, run_demo
+    texts = {"E14": "algebra: Ψk + (Ψk' − Ψk − K1 + K) + K1 − K = Ψk'; tacan_core evaluates "
+                    "(13)-(15) at the command for h1, K1",
+             "E19": "two axes cannot both be parallel to Eξ in a right-handed frame."}
+    for eid, text in texts.items():
+        assert _demo(eid, text) == []
+    for e in ERRATA:
+        assert isinstance(e.demo(), str) and e.demo()
+    with pytest.raises(ValueError) as exc:
+        run_demo("E0")
+    assert str(exc.value) == ("erratum: unknown id 'E0'; known: "
+                              + ", ".join(f"E{i}" for i in range(1, 22)))
