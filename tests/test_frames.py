@@ -59,3 +59,20 @@ def test_wrap_angle_range(a):
 def test_wrap_angle_maps_minus_pi_to_pi():
     assert frames.wrap_angle(-np.pi) == np.pi
     assert frames.wrap_angle(np.pi) == np.pi
+
+
+def test_single_precision_angles_are_computed_in_double():
+    """Angles recorded in float32 (or as small integers) are read as their exact values and
+    turned in float64: numpy alone would compute cos, sin and the wrap in float32 (float16
+    for int8), losing 8 digits."""
+    a32 = np.array([0.3, -2.9, 3.1], dtype=np.float32)
+    a = a32.astype(float)                                       # the float32 values, exactly
+    for fn, axis in ((frames.rx, "x"), (frames.ry, "y"), (frames.rz, "z")):
+        for given_, exact in ((a32, a), (np.array([1, -2], dtype=np.int8), np.array([1.0, -2.0]))):
+            m = fn(given_)
+            assert m.dtype == np.float64
+            np.testing.assert_allclose(m, Rotation.from_euler(axis, exact[:, None]).as_matrix().transpose(0, 2, 1),
+                                       rtol=0, atol=1e-15)
+    w = frames.wrap_angle(np.array([3.5, -4.0], dtype=np.float32))
+    assert w.dtype == np.float64
+    np.testing.assert_allclose(w, [3.5 - 2 * np.pi, -4.0 + 2 * np.pi], rtol=1e-15)
