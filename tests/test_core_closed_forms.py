@@ -606,3 +606,18 @@ def test_single_sample_fast_path_returns_python_floats_and_refuses_zero_range():
     assert type(sol.alpha) is float and type(sol.pointing_error) is float and type(sol.range) is float
     with pytest.raises(ValueError, match=r"^target: at the platform centre \(distance 0 m"):
         solve(Mast(0.0, 0.0, 0.0), ShipState((0.0, 0.0, 0.0)), (0.0, 0.0, 0.0))
+
+
+def test_printed_arccot_0_pi_reading_and_undefined_samples():
+    """E8's (0, π) reading of ctg⁻¹ for a level ship, where (13) is ctg⁻¹(cot Δ): α = Δ mod π,
+    and 0 (arccot(+∞)) at Δ = 0. A sample without a value (here NaN) is named in the error."""
+    d = np.array([0.0, -0.3, 0.3, 1.2])
+    z = np.zeros_like(d)
+    a, _, _ = paper.gimbal_angles(d, z + 0.2, z, z, z, arccot_0_pi=True)
+    np.testing.assert_allclose(a, np.mod(d, np.pi), rtol=1e-15, atol=0)
+    a, _, _ = paper.gimbal_angles(d, z + 0.2, z, z, z)
+    np.testing.assert_allclose(a, d, rtol=1e-15, atol=0)
+    with pytest.raises(paper.PaperModelUndefined) as exc:
+        paper.gimbal_angles(d, z + 0.2, np.array([0.1, np.nan, 0.0, np.nan]), z, z)
+    assert exc.value.field == "ship" and exc.value.indices == (1, 3)
+    assert "at samples [(1,), (3,)]" in exc.value.reason
