@@ -3,6 +3,11 @@ sample plan that scripts/mutation_summary.py extrapolates from (mutants/sample-p
 
 Usage: python scripts/mutation_sample.py MODULE N      (e.g. tacan_core.waves 80)
        python scripts/mutation_sample.py --every FRACTION MIN
+       python scripts/mutation_sample.py --validation N
+           a simple random sample of N mutants of the whole scope that are not in the
+           sample plan (random.Random(2026)), recorded in mutants/validation-plan.json: run
+           after tests were written against the first sample's survivors, it measures the
+           suite on mutants that no test was written for (the summary's last lines)
            every module of the scope: a fraction of its untested mutants, at least MIN
            (all of a module that has fewer), e.g. ``--every 0.1 30``
 
@@ -29,6 +34,9 @@ PLAN = ROOT / "mutants" / "sample-plan.json"
 
 
 def main() -> int:
+    if sys.argv[1] == "--validation":
+        print("\n".join(validation(int(sys.argv[2]))))
+        return 0
     if sys.argv[1] == "--every":
         fraction, least = float(sys.argv[2]), int(sys.argv[3])
         names = []
@@ -42,6 +50,21 @@ def main() -> int:
         return 0
     print("\n".join(sample(sys.argv[1], int(sys.argv[2]))))
     return 0
+
+
+def validation(n: int) -> list[str]:
+    """The recorded validation sample, or a new one of ``n`` names outside the sample plan."""
+    path = ROOT / "mutants" / "validation-plan.json"
+    if path.exists():
+        return json.loads(path.read_text())["names"]
+    plan = set(json.loads(PLAN.read_text()).get("names", ())) if PLAN.exists() else set()
+    everything = []
+    for meta in sorted((ROOT / "mutants").glob("**/*.py.meta")):
+        everything += json.loads(meta.read_text())["exit_code_by_key"]
+    pool = sorted(set(everything) - plan)
+    chosen = sorted(random.Random(2026).sample(pool, min(n, len(pool))))
+    path.write_text(json.dumps({"names": chosen, "population": len(pool)}, indent=0))
+    return chosen
 
 
 def sample(module: str, n: int) -> list[str]:

@@ -153,6 +153,9 @@ def main() -> int:
         total.update(c)
         print(_row(module, c) + note)
     print(_row("all", total))
+    vfile = ROOT / "mutants" / "validation-plan.json"
+    if vfile.exists():
+        _validation(json.loads(vfile.read_text()), equivalent, fresh)
     if plan:
         print("\nestimated over every mutant (sampled modules extrapolated; untested mutants of "
               "unsampled modules count as survivors), 95% interval:")
@@ -161,6 +164,32 @@ def main() -> int:
                 half = 1.96 * var ** 0.5 / d
                 print(f"  {g:26} {100 * k / d:5.1f}%  ({100 * (k / d - half):.1f}% to {100 * (k / d + half):.1f}%)")
     return 0
+
+
+def _validation(vplan: dict, equivalent: set, fresh: dict) -> None:
+    """The validation sample's kill rate, per group and in all, with a Wilson 95% interval."""
+    codes = {}
+    for meta in sorted((ROOT / "mutants").glob("**/*.py.meta")):
+        codes.update(json.loads(meta.read_text())["exit_code_by_key"])
+    tally: dict[str, list[int]] = {}
+    for name in vplan["names"]:
+        code = codes.get(name)
+        if code is None or name in equivalent:
+            continue
+        killed = code in KILLED or (code in SURVIVED and fresh.get(name, 0) != 0)
+        for g in (_group(name.split(".x")[0]), "all"):
+            t = tally.setdefault(g, [0, 0])
+            t[0] += killed
+            t[1] += 1
+    run = sum(codes.get(n) is not None for n in vplan["names"])
+    print(f"\nvalidation sample (mutants/validation-plan.json): {run} of {len(vplan['names'])} run, "
+          f"of a population of {vplan['population']}; Wilson 95% interval:")
+    for g, (k, n) in sorted(tally.items()):
+        z = 1.96
+        p = k / n
+        centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+        half = z * ((p * (1 - p) + z * z / (4 * n)) / n) ** 0.5 / (1 + z * z / n)
+        print(f"  {g:26} {k}/{n} = {100 * p:5.1f}%  ({100 * (centre - half):.1f}% to {100 * (centre + half):.1f}%)")
 
 
 def _row(name: str, c: Counter) -> str:
