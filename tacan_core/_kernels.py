@@ -431,7 +431,7 @@ def realise_run(*args) -> None:
     instead (:func:`_realise_arrays`: equal to a few ulp, slower), with one warning.
     """
     global _realise_ready, realise_unavailable
-    if not _realise_ready:
+    if not _realise_ready and realise_unavailable is None:   # once decided, no lock
         with _realise_lock:                   # the first calls may come from several threads
             if not _realise_ready and realise_unavailable is None:
                 _check_compiled_sources(_realise_dispatcher)
