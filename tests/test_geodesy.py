@@ -324,11 +324,55 @@ def test_bad_track_input_names_the_field(kwargs, field):
     (lambda: Approach(0.0, 1e4, D(40.0), 50.0), "target.glide_slope"),
     (lambda: WaypointTrack([(0.0, 0.0)], 5.0), "track.waypoints"),
     (lambda: WaypointTrack([(0.0, 0.0), (0.0, 0.0)], 5.0), "track.waypoints"),
+    (lambda: WaypointTrack([(0.0, 0.0), (float("nan"), 0.0)], 5.0), "track.waypoints"),
+    (lambda: Orbit(0.0, float("nan"), 1e3, 100.0, 100.0), "target.longitude"),
+    (lambda: Orbit(0.0, 0.0, 1e3, 100.0, 0.0), "target.speed"),
+    (lambda: Orbit(0.0, 0.0, 1e3, 100.0, -50.0), "target.speed"),
+    (lambda: StraightLeg(D(89.5), 0.0, 0.0), "target.latitude"),
+    (lambda: StraightLeg(D(-89.5), 0.0, 0.0), "target.latitude"),
+    (lambda: StraightLeg(0.0, 0.0, 0.0, course=float("nan")), "target.course"),
+    (lambda: StraightLeg(0.0, 0.0, 0.0, speed=float("inf")), "target.speed"),
+    (lambda: StraightLeg(0.0, 0.0, 0.0, climb_rate="up"), "target.climb_rate"),
 ])
 def test_bad_target_input_names_the_field(make, field):
     with pytest.raises(core.InputError) as err:
         make()
     assert err.value.field == field
+
+
+def test_waypoints_too_close_are_named_by_number_and_index():
+    """Waypoints 1 and 2 coincide: the message numbers them, the indices give leg 1."""
+    with pytest.raises(core.InputError) as err:
+        WaypointTrack([(0.0, 0.0), (0.01, 0.0), (0.01, 0.0)], 5.0)
+    assert err.value.field == "track.waypoints"
+    assert err.value.reason == "waypoints 1 and 2 are less than 1 m apart"
+    assert err.value.indices == (1,)
+
+
+def test_paths_past_89_degrees_are_refused_with_the_samples():
+    """Due north from 88° at 100-200 m/s: 89° is 111.7 km on (the meridian arc), so the
+    samples at 10-20 km are inside and those at 200-600 km outside, for a target and for
+    a waypoint track with steps or with fly-by turns (field ``track``)."""
+    t = np.array([0.0, 100.0, 5000.0, 6000.0])
+    leg = StraightLeg(D(88.0), 0.0, 0.0, 0.0, 200.0)
+    with pytest.raises(core.InputError, match="latitude ±89° at t = 5000 s") as err:
+        leg.geodetic(t)
+    assert err.value.field == "target" and err.value.indices == (2, 3)
+    for track in (WaypointTrack([(D(88.0), 0.0), (D(88.5), 0.0)], 100.0),
+                  WaypointTrack([(D(88.0), 0.0), (D(88.2), 0.0), (D(88.4), D(1.0))], 100.0,
+                                turn_rate=0.1)):
+        with pytest.raises(core.InputError, match="latitude ±89° at t = 5000 s") as err:
+            track.geodetic(t)
+        assert err.value.field == "track" and err.value.indices == (2, 3)
+
+
+def test_path_settings_are_stored_as_floats():
+    """Integers (as JSON gives them) and 0-d arrays come back as plain floats."""
+    orbit = Orbit(np.array(1.0), 0, 1000, 100, np.array(50.0))
+    approach = Approach(0, 10_000, 0.05, 50)
+    for value in dataclasses.astuple(orbit)[:5] + dataclasses.astuple(approach):
+        assert type(value) is float
+    assert orbit.latitude == 1.0 and orbit.speed == 50.0 and approach.start_range == 10_000.0
 
 
 def test_paths_that_leave_the_bounds_are_refused_with_the_time():
