@@ -451,3 +451,54 @@ def test_waypoint_track_times_must_be_numbers():
     with pytest.raises(core.InputError) as err:
         track.geodetic([0.0, float("nan")])
     assert err.value.field == "t"
+
+
+# ------------------------------------------------------------------ placement and precision
+WGS84_A, WGS84_F = 6_378_137.0, 1.0 / 298.257223563
+
+
+def test_flat_target_ned_broadcasts_against_one_ship_position():
+    """One ship position, four NED targets on the flat plane: each comes back as given
+    (true and aimed alike), no refraction, heights from the origin's height minus z."""
+    tned = np.array([[1e4, 0.0, -500.0], [0.0, 2e4, -100.0], [-3e3, -4e3, 0.0], [5.0, 6.0, 7.0]])
+    origin = (D(40.0), D(5.0), 20.0)
+    p = geodesy.place(origin, target_ned=tned, earth="flat", origin=origin)
+    np.testing.assert_array_equal(p.target, tned)
+    np.testing.assert_array_equal(p.target_true, tned)
+    np.testing.assert_allclose(p.ship, np.zeros((4, 3)), atol=1e-9)
+    np.testing.assert_array_equal(p.refraction_angle, np.zeros(4))
+    np.testing.assert_array_equal(p.target_height, [520.0, 120.0, 20.0, 13.0])
+    np.testing.assert_array_equal(p.frame_height, np.full(4, 20.0))
+
+
+def test_without_refraction_the_aim_point_is_the_true_target_exactly():
+    """refraction "none": the target aimed at is the true one to the last bit (no rotation
+    by a zero angle that rounds), and the refraction angle is 0."""
+    rng = np.random.default_rng(7)
+    target = (rng.uniform(-1, 1, 50), rng.uniform(-1, 1, 50), rng.uniform(0.0, 1e4, 50))
+    p = geodesy.place((0.5, 0.1, 20.0), target, refraction="none")
+    np.testing.assert_array_equal(p.target, p.target_true)
+    np.testing.assert_array_equal(p.refraction_angle, np.zeros(50))
+    ref = np.stack(pm.geodetic2ned(*target, 0.5, 0.1, 20.0, deg=False), axis=-1)
+    np.testing.assert_allclose(p.target_true, ref, rtol=1e-12, atol=1e-6)
+
+
+def test_float32_inputs_are_computed_in_double_precision():
+    """Single-precision ship positions, latitudes and radii: the results are those of
+    their values in double precision (pymap3d in float64 / the closed forms), not rounded
+    to float32 (which is off by decimetres in ECEF)."""
+    ship32 = (np.array([0.5, 0.6], np.float32), np.array([0.1, 0.2], np.float32),
+              np.array([20.0, 30.0], np.float32))
+    ship64 = tuple(np.asarray(v, dtype=float) for v in ship32)
+    target = (np.array([0.51, 0.61]), np.array([0.11, 0.21]), np.array([1000.0, 2000.0]))
+    p = geodesy.place(ship32, target)
+    ref = np.stack(pm.geodetic2ned(*target, *ship64, deg=False), axis=-1)
+    np.testing.assert_allclose(p.target_true, ref, rtol=0, atol=1e-6)
+    lat = float(np.float32(0.7))
+    e2 = WGS84_F * (2.0 - WGS84_F)
+    n_cos = WGS84_A * math.cos(lat) / math.sqrt(1.0 - e2 * math.sin(lat) ** 2)
+    assert float(geodesy.parallel_radius(np.float32(0.7))) == pytest.approx(n_cos, rel=1e-13)
+    a = 4.0 / 3.0 * 6_371_000.0
+    horizon = math.sqrt(100.0 * (2 * a + 100.0)) + math.sqrt(200.0 * (2 * a + 200.0))
+    got = float(geodesy.radio_horizon_distance(100.0, 200.0, np.float32(6_371_000.0)))
+    assert got == pytest.approx(horizon, rel=1e-13)
