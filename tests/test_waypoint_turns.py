@@ -6,6 +6,7 @@ uses), distances through ECEF, and the legs against the track without turns."""
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pymap3d as pm
@@ -182,3 +183,34 @@ def test_the_rhumb_length_of_a_map_distance_equals_loxodrome_inverse():
         east = geodesy.rhumb_length_of_map_distance(lat, math.pi / 2, 1e-3)
         assert float(east) == pytest.approx(float(geodesy.parallel_radius(lat)) * 1e-3,
                                             rel=2e-12 * (1.0 + abs(math.tan(lat))))
+
+
+def test_a_short_turn_between_long_legs_joins_its_outgoing_leg_without_a_jump():
+    """Turns of 10° and 20° at 30-40°/s (0.33 s, 0.5 s) after legs of 500-1500 km, where the
+    arc's placements from its two ends differ by about 1e-6 m: across the start and the end
+    of the turn, 10 ns apart, the ship moves speed × 10 ns (ECEF chord) to 2e-8 m (ECEF
+    rounding is 1e-9 m); no jump at either join."""
+    for lat0, c1, dc, length, speed, rate in [(55.0, 250.0, 10.0, 1500e3, 250.0, 30.0),
+                                              (-50.0, 100.0, 20.0, 500e3, 2000.0, 40.0)]:
+        lat1, lon1 = lox.loxodrome_direct(D(lat0), 0.0, length, D(c1), deg=False)
+        lat2, lon2 = lox.loxodrome_direct(lat1, lon1, length, D(c1 + dc), deg=False)
+        wps = np.array([[D(lat0), 0.0], [lat1, lon1], [lat2, lon2]], dtype=float)
+        track = WaypointTrack(wps, speed, turn_rate=D(rate))
+        start, end = track.turn_times[0]
+        assert end - start == pytest.approx(dc / rate, rel=1e-9)
+        for t_join in (start, end):
+            dt = 1e-8
+            lat, lon, _, _ = track.geodetic(np.array([t_join - dt, t_join]))
+            chord = np.linalg.norm(np.diff(_ecef(lat, lon), axis=0))
+            assert chord == pytest.approx(speed * dt, abs=2e-8)
+
+
+def test_a_near_reversal_too_wide_to_compute_is_refused_without_a_numpy_warning():
+    """A turn of 180° - 6e-9 rad at a radius of 1e308 m: R tan(|Δ|/2) overflows; the track
+    is refused naming the turn rate, and no overflow warning escapes to the caller."""
+    wps = [(0.0, 0.0), (0.0, D(10.0)), (1e-9, 0.0)]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(core.InputError) as err:
+            WaypointTrack(wps, 1e300, turn_rate=1e-8)
+    assert err.value.field == "track.turn_rate" and err.value.indices == (1,)
