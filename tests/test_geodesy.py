@@ -502,3 +502,16 @@ def test_float32_inputs_are_computed_in_double_precision():
     horizon = math.sqrt(100.0 * (2 * a + 100.0)) + math.sqrt(200.0 * (2 * a + 200.0))
     got = float(geodesy.radio_horizon_distance(100.0, 200.0, np.float32(6_371_000.0)))
     assert got == pytest.approx(horizon, rel=1e-13)
+
+
+def test_sight_azimuth_is_the_true_bearing_in_0_to_360_degrees():
+    """Targets all round the ship, west of north included: the azimuth is geodetic2aer's,
+    in [0, 2π)."""
+    ship = (D(50.0), D(-4.0), 15.0)
+    lat = D(50.0) + D(0.2) * np.cos(np.radians([10.0, 100.0, 190.0, 280.0, 350.0]))
+    lon = D(-4.0) + D(0.3) * np.sin(np.radians([10.0, 100.0, 190.0, 280.0, 350.0]))
+    target = (lat, lon, np.full(5, 3000.0))
+    s = geodesy.sight(geodesy.place(ship, target), np.zeros(3))
+    az, _, _ = pm.geodetic2aer(*target, *ship, deg=False)
+    assert np.all((s.azimuth >= 0.0) & (s.azimuth < 2 * math.pi))
+    np.testing.assert_allclose(s.azimuth, az, rtol=1e-12)
