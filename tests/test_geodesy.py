@@ -324,11 +324,55 @@ def test_bad_track_input_names_the_field(kwargs, field):
     (lambda: Approach(0.0, 1e4, D(40.0), 50.0), "target.glide_slope"),
     (lambda: WaypointTrack([(0.0, 0.0)], 5.0), "track.waypoints"),
     (lambda: WaypointTrack([(0.0, 0.0), (0.0, 0.0)], 5.0), "track.waypoints"),
+    (lambda: WaypointTrack([(0.0, 0.0), (float("nan"), 0.0)], 5.0), "track.waypoints"),
+    (lambda: Orbit(0.0, float("nan"), 1e3, 100.0, 100.0), "target.longitude"),
+    (lambda: Orbit(0.0, 0.0, 1e3, 100.0, 0.0), "target.speed"),
+    (lambda: Orbit(0.0, 0.0, 1e3, 100.0, -50.0), "target.speed"),
+    (lambda: StraightLeg(D(89.5), 0.0, 0.0), "target.latitude"),
+    (lambda: StraightLeg(D(-89.5), 0.0, 0.0), "target.latitude"),
+    (lambda: StraightLeg(0.0, 0.0, 0.0, course=float("nan")), "target.course"),
+    (lambda: StraightLeg(0.0, 0.0, 0.0, speed=float("inf")), "target.speed"),
+    (lambda: StraightLeg(0.0, 0.0, 0.0, climb_rate="up"), "target.climb_rate"),
 ])
 def test_bad_target_input_names_the_field(make, field):
     with pytest.raises(core.InputError) as err:
         make()
     assert err.value.field == field
+
+
+def test_waypoints_too_close_are_named_by_number_and_index():
+    """Waypoints 1 and 2 coincide: the message numbers them, the indices give leg 1."""
+    with pytest.raises(core.InputError) as err:
+        WaypointTrack([(0.0, 0.0), (0.01, 0.0), (0.01, 0.0)], 5.0)
+    assert err.value.field == "track.waypoints"
+    assert err.value.reason == "waypoints 1 and 2 are less than 1 m apart"
+    assert err.value.indices == (1,)
+
+
+def test_paths_past_89_degrees_are_refused_with_the_samples():
+    """Due north from 88° at 100-200 m/s: 89° is 111.7 km on (the meridian arc), so the
+    samples at 10-20 km are inside and those at 200-600 km outside, for a target and for
+    a waypoint track with steps or with fly-by turns (field ``track``)."""
+    t = np.array([0.0, 100.0, 5000.0, 6000.0])
+    leg = StraightLeg(D(88.0), 0.0, 0.0, 0.0, 200.0)
+    with pytest.raises(core.InputError, match="latitude ±89° at t = 5000 s") as err:
+        leg.geodetic(t)
+    assert err.value.field == "target" and err.value.indices == (2, 3)
+    for track in (WaypointTrack([(D(88.0), 0.0), (D(88.5), 0.0)], 100.0),
+                  WaypointTrack([(D(88.0), 0.0), (D(88.2), 0.0), (D(88.4), D(1.0))], 100.0,
+                                turn_rate=0.1)):
+        with pytest.raises(core.InputError, match="latitude ±89° at t = 5000 s") as err:
+            track.geodetic(t)
+        assert err.value.field == "track" and err.value.indices == (2, 3)
+
+
+def test_path_settings_are_stored_as_floats():
+    """Integers (as JSON gives them) and 0-d arrays come back as plain floats."""
+    orbit = Orbit(np.array(1.0), 0, 1000, 100, np.array(50.0))
+    approach = Approach(0, 10_000, 0.05, 50)
+    for value in dataclasses.astuple(orbit)[:5] + dataclasses.astuple(approach):
+        assert type(value) is float
+    assert orbit.latitude == 1.0 and orbit.speed == 50.0 and approach.start_range == 10_000.0
 
 
 def test_paths_that_leave_the_bounds_are_refused_with_the_time():
@@ -407,3 +451,67 @@ def test_waypoint_track_times_must_be_numbers():
     with pytest.raises(core.InputError) as err:
         track.geodetic([0.0, float("nan")])
     assert err.value.field == "t"
+
+
+# ------------------------------------------------------------------ placement and precision
+WGS84_A, WGS84_F = 6_378_137.0, 1.0 / 298.257223563
+
+
+def test_flat_target_ned_broadcasts_against_one_ship_position():
+    """One ship position, four NED targets on the flat plane: each comes back as given
+    (true and aimed alike), no refraction, heights from the origin's height minus z."""
+    tned = np.array([[1e4, 0.0, -500.0], [0.0, 2e4, -100.0], [-3e3, -4e3, 0.0], [5.0, 6.0, 7.0]])
+    origin = (D(40.0), D(5.0), 20.0)
+    p = geodesy.place(origin, target_ned=tned, earth="flat", origin=origin)
+    np.testing.assert_array_equal(p.target, tned)
+    np.testing.assert_array_equal(p.target_true, tned)
+    np.testing.assert_allclose(p.ship, np.zeros((4, 3)), atol=1e-9)
+    np.testing.assert_array_equal(p.refraction_angle, np.zeros(4))
+    np.testing.assert_array_equal(p.target_height, [520.0, 120.0, 20.0, 13.0])
+    np.testing.assert_array_equal(p.frame_height, np.full(4, 20.0))
+
+
+def test_without_refraction_the_aim_point_is_the_true_target_exactly():
+    """refraction "none": the target aimed at is the true one to the last bit (no rotation
+    by a zero angle that rounds), and the refraction angle is 0."""
+    rng = np.random.default_rng(7)
+    target = (rng.uniform(-1, 1, 50), rng.uniform(-1, 1, 50), rng.uniform(0.0, 1e4, 50))
+    p = geodesy.place((0.5, 0.1, 20.0), target, refraction="none")
+    np.testing.assert_array_equal(p.target, p.target_true)
+    np.testing.assert_array_equal(p.refraction_angle, np.zeros(50))
+    ref = np.stack(pm.geodetic2ned(*target, 0.5, 0.1, 20.0, deg=False), axis=-1)
+    np.testing.assert_allclose(p.target_true, ref, rtol=1e-12, atol=1e-6)
+
+
+def test_float32_inputs_are_computed_in_double_precision():
+    """Single-precision ship positions, latitudes and radii: the results are those of
+    their values in double precision (pymap3d in float64 / the closed forms), not rounded
+    to float32 (which is off by decimetres in ECEF)."""
+    ship32 = (np.array([0.5, 0.6], np.float32), np.array([0.1, 0.2], np.float32),
+              np.array([20.0, 30.0], np.float32))
+    ship64 = tuple(np.asarray(v, dtype=float) for v in ship32)
+    target = (np.array([0.51, 0.61]), np.array([0.11, 0.21]), np.array([1000.0, 2000.0]))
+    p = geodesy.place(ship32, target)
+    ref = np.stack(pm.geodetic2ned(*target, *ship64, deg=False), axis=-1)
+    np.testing.assert_allclose(p.target_true, ref, rtol=0, atol=1e-6)
+    lat = float(np.float32(0.7))
+    e2 = WGS84_F * (2.0 - WGS84_F)
+    n_cos = WGS84_A * math.cos(lat) / math.sqrt(1.0 - e2 * math.sin(lat) ** 2)
+    assert float(geodesy.parallel_radius(np.float32(0.7))) == pytest.approx(n_cos, rel=1e-13)
+    a = 4.0 / 3.0 * 6_371_000.0
+    horizon = math.sqrt(100.0 * (2 * a + 100.0)) + math.sqrt(200.0 * (2 * a + 200.0))
+    got = float(geodesy.radio_horizon_distance(100.0, 200.0, np.float32(6_371_000.0)))
+    assert got == pytest.approx(horizon, rel=1e-13)
+
+
+def test_sight_azimuth_is_the_true_bearing_in_0_to_360_degrees():
+    """Targets all round the ship, west of north included: the azimuth is geodetic2aer's,
+    in [0, 2π)."""
+    ship = (D(50.0), D(-4.0), 15.0)
+    lat = D(50.0) + D(0.2) * np.cos(np.radians([10.0, 100.0, 190.0, 280.0, 350.0]))
+    lon = D(-4.0) + D(0.3) * np.sin(np.radians([10.0, 100.0, 190.0, 280.0, 350.0]))
+    target = (lat, lon, np.full(5, 3000.0))
+    s = geodesy.sight(geodesy.place(ship, target), np.zeros(3))
+    az, _, _ = pm.geodetic2aer(*target, *ship, deg=False)
+    assert np.all((s.azimuth >= 0.0) & (s.azimuth < 2 * math.pi))
+    np.testing.assert_allclose(s.azimuth, az, rtol=1e-12)
