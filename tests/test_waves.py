@@ -346,3 +346,110 @@ def test_irregular_motion_refuses_what_is_not_a_vessel():
     with pytest.raises(InputError) as err:
         waves.IrregularMotion(waves.sea_state(5), 3, 0.0, 0.0)
     assert str(err.value) == "vessel: expected a Vessel or a name, got int"
+
+
+# ---------------------------------------------------------------- edges (mutmut survivors)
+@pytest.mark.parametrize("s", [0.5, 1.0, 2.0])
+def test_spreading_density_is_zero_from_a_right_angle_on(s):
+    """D(θ) = 0 for |θ| >= π/2 (the docstring's definition): exactly zero at ±π/2, where
+    cos θ rounds to 6e-17 and cos^2s θ would leave a tiny positive density."""
+    theta = np.array([-math.pi, -0.5 * math.pi, 0.5 * math.pi, 2.0, 3.0])
+    np.testing.assert_array_equal(waves.spreading_density(theta, s), 0.0)
+    inside = waves.spreading_density(np.array([0.0, 1.0]), s)
+    norm = math.gamma(s + 1) / (math.sqrt(math.pi) * math.gamma(s + 0.5))
+    np.testing.assert_allclose(inside, norm * np.cos([0.0, 1.0]) ** (2 * s), rtol=1e-13)
+
+
+def test_wave_elevation_off_the_track_is_the_documented_sum():
+    """ζ(x, y, t) = Σ a_i cos(ω_i t − k_i ((x − x0) cos μ_i + (y − y0) sin μ_i) + ε_i) with
+    μ_i = K0 + β_i, summed directly at points away from the ship's track (on the track
+    only cos(K0 − μ_i) enters, which cannot tell K0 + β from K0 − β)."""
+    k0 = math.radians(35)
+    track = core.ShipTrack(position=(120.0, -40.0, 0.0), heading=k0, speed=5.0)
+    m = waves.IrregularMotion(waves.sea_state(5), "frigate", math.radians(60), 5.0,
+                              spreading=4.0, seed=3, components=60)
+    rng = np.random.default_rng(8)
+    x, y, t = rng.uniform(-800, 800, 9), rng.uniform(-800, 800, 9), 17.3
+    k = m.omega ** 2 / 9.81
+    mu = k0 + m.heading
+    want = np.array([np.sum(m.amplitude * np.cos(m.omega * t - k * ((xi - 120.0) * np.cos(mu)
+                                                                   + (yi + 40.0) * np.sin(mu)) + m.phase))
+                     for xi, yi in zip(x, y)])
+    scale = m.amplitude.sum()
+    np.testing.assert_allclose(m.wave_elevation(x, y, t, track), want, rtol=0, atol=1e-11 * scale)
+    grid = m.wave_elevation_grid(x, y[:3], t, track)
+    np.testing.assert_allclose(np.diag(grid[:3]), want[:3], rtol=0, atol=1e-11 * scale)
+
+
+def test_a_beam_sea_runs_toward_starboard():
+    """One long-crested component, β = π/2, ship heading east (K0 = π/2): the crest runs
+    south at the phase speed c = g/ω, so ζ(x − c τ, y, t + τ) = ζ(x, y, t), and along the
+    crest (east-west) the elevation does not change."""
+    track = core.ShipTrack(position=(0.0, 0.0, 0.0), heading=0.5 * math.pi, speed=0.0)
+    m = waves.IrregularMotion(waves.sea_state(5), "supply", 0.5 * math.pi, 0.0, seed=5,
+                              components=1)
+    c = 9.81 / m.omega[0]
+    a = m.amplitude[0]
+    for tau in (1.7, 4.0):
+        here = m.wave_elevation(30.0, 10.0, 2.0, track)
+        there = m.wave_elevation(30.0 - c * tau, 10.0, 2.0 + tau, track)
+        assert float(there) == pytest.approx(float(here), abs=1e-9 * a)
+        moved_north = m.wave_elevation(30.0 + c * tau, 10.0, 2.0 + tau, track)
+        assert abs(float(moved_north) - float(here)) > 1e-3 * a
+    np.testing.assert_allclose(m.wave_elevation(30.0, [-400.0, 0.0, 250.0], 2.0, track),
+                               float(m.wave_elevation(30.0, 10.0, 2.0, track)), atol=1e-9 * a)
+
+
+def test_fastest_angular_frequency_is_the_largest_encounter_frequency():
+    """max_i |ω_i − ω_i² U cos β_i / g| (the encounter frequency), here in a following
+    quartering sea at speed where some components fold to negative ω_e."""
+    m = waves.IrregularMotion(waves.sea_state(6), "s175", math.radians(30), 7.7, seed=2)
+    w_e = m.omega - m.omega ** 2 * 7.7 * np.cos(m.heading) / 9.81
+    assert np.any(w_e < 0)
+    assert m.fastest_angular_frequency() == pytest.approx(np.max(np.abs(w_e)), rel=1e-14)
+
+
+def test_sea_field_errors_name_the_argument():
+    m = waves.IrregularMotion(waves.sea_state(4), "supply", 1.0, seed=1, components=20)
+    for call, field in ((lambda: m.wave_elevation(0.0, 0.0, float("nan")), "t"),
+                        (lambda: m.wave_elevation([0.0, float("inf")], 0.0, 1.0), "x"),
+                        (lambda: m.wave_elevation_grid([0.0], [float("nan")], 1.0), "y"),
+                        (lambda: m.wave_elevation_grid([float("nan")], [0.0], 1.0), "x"),
+                        (lambda: m.wave_elevation_grid([0.0], [0.0], float("inf")), "t")):
+        with pytest.raises(InputError) as err:
+            call()
+        assert err.value.field == field
+    with pytest.raises(InputError) as err:
+        waves.RecordedMotion.from_arrays([0.0, 1.0], [0.0, float("nan")], [0.0, 0.0], [0.0, 0.0])
+    assert err.value.field == "motion.roll" and err.value.indices == (1,)
+
+
+def test_recorded_csv_header_and_path_errors(tmp_path):
+    empty = tmp_path / "empty.csv"
+    empty.write_text("")
+    with pytest.raises(InputError) as err:
+        waves.RecordedMotion.from_csv(empty)
+    assert err.value.field == "motion.columns"
+    assert err.value.reason == (f"{empty} lacks the column(s) t_s, roll_deg, pitch_deg, yaw_deg "
+                                "(header: empty)")
+    two = tmp_path / "two.csv"
+    two.write_text("t_s, roll_deg ,heave_m\n0,1,2\n1,1,2\n")
+    with pytest.raises(InputError) as err:
+        waves.RecordedMotion.from_csv(two)
+    assert err.value.reason == (f"{two} lacks the column(s) pitch_deg, yaw_deg "
+                                "(header: t_s, roll_deg, heave_m)")
+    missing = tmp_path / "nowhere.csv"
+    with pytest.raises(InputError) as err:
+        waves.RecordedMotion.from_csv(missing)
+    assert err.value.field == "motion.path"
+    assert err.value.reason.startswith(f"cannot read {missing}: ")
+
+
+def test_recorded_span_error_lists_the_first_ten_samples_outside():
+    rec = waves.RecordedMotion([0.0, 1.0, 2.0], [0.0, 0.1, 0.2], [0.0] * 3, [0.0] * 3)
+    t = np.concatenate([np.linspace(0.0, 2.0, 5), 2.5 + np.arange(14.0)])  # 14 outside, from 5 on
+    with pytest.raises(InputError) as err:
+        rec.attitude(t)
+    assert err.value.field == "motion.t"
+    assert err.value.indices == tuple(range(5, 15))
+    assert err.value.reason == "t = 2.5 s is outside the recorded span [0, 2] s"
