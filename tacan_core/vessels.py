@@ -35,7 +35,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import InputError
-from .geometry import check_scalar
+from .geometry import as_float_array, check_scalar
 
 __all__ = ["DOF", "GRAVITY", "Vessel", "TableVessel", "ParametricVessel", "vessel", "VESSELS",
            "vessel_from_mss", "rao_from_mss"]
@@ -53,7 +53,9 @@ class Vessel:
     description: str
 
     def rao(self, omega, wave_heading, speed: float = 0.0) -> np.ndarray:
-        """Complex RAOs, shape ``(6,) + broadcast(omega, wave_heading).shape``."""
+        """Complex RAOs, shape ``(6,) + broadcast(omega, wave_heading).shape``; the bundled
+        kinds raise :class:`InputError` (field ``omega`` or ``wave_heading``) for non-finite
+        values."""
         raise NotImplementedError
 
     def check_speed(self, speed: float, field: str = "speed") -> float:
@@ -167,7 +169,8 @@ class TableVessel(Vessel):
         ndarray, complex, shape ``(6,) + broadcast(omega, wave_heading).shape``
         """
         speed = self.check_speed(speed)
-        omega, heading = np.broadcast_arrays(np.asarray(omega, float), np.asarray(wave_heading, float))
+        omega, heading = np.broadcast_arrays(as_float_array("omega", omega),
+                                             as_float_array("wave_heading", wave_heading))
         # speed: a linear mix of two tabulated speeds
         u = self.speeds
         if u.size == 1:
@@ -373,7 +376,8 @@ class ParametricVessel(Vessel):
     def rao(self, omega, wave_heading, speed: float = 0.0) -> np.ndarray:
         """Complex RAOs (see the class docstring), shape ``(6,) + broadcast shape``."""
         speed = self.check_speed(speed)
-        omega, beta = np.broadcast_arrays(np.asarray(omega, float), np.asarray(wave_heading, float))
+        omega, beta = np.broadcast_arrays(as_float_array("omega", omega),
+                                          as_float_array("wave_heading", wave_heading))
         g, L, T = GRAVITY, self.length, self.draught
         B = self.block_coefficient * self.beam
         k = omega ** 2 / g

@@ -182,3 +182,119 @@ def test_parametric_vessel_roll_damping_must_be_positive(zeta):
     with pytest.raises(InputError) as err:
         dataclasses.replace(vessel("frigate"), roll_damping=zeta)
     assert err.value.field == "vessel.roll_damping"
+
+
+# ---------------------------------------------------------------- edges (mutmut survivors)
+def test_particulars_are_the_mss_main_struct():
+    """Every particular taken from ``vessel.main`` as scipy reads the file."""
+    sio = pytest.importorskip("scipy.io")
+    main = sio.loadmat(SUPPLY_MAT, squeeze_me=True, struct_as_record=False)["vessel"].main
+    want = {"length_m": main.Lpp, "beam_m": main.B, "draught_m": main.T, "gm_m": main.GM_T,
+            "block_coefficient": main.C_B, "mass_kg": main.m, "roll_radius_m": main.k44}
+    assert vessel_from_mss(SUPPLY_MAT).particulars == {k: float(v) for k, v in want.items()}
+
+
+@pytest.mark.parametrize("zeta", [1.0, 1.5])
+def test_parametric_roll_damping_must_be_below_critical(zeta):
+    import dataclasses
+
+    with pytest.raises(InputError) as err:
+        dataclasses.replace(FRIGATE, roll_damping=zeta)
+    assert (err.value.field, err.value.reason) == ("vessel.roll_damping",
+                                                   f"must be in (0, 1), got {zeta:g}")
+
+
+def test_parametric_roll_radius_when_given():
+    """A given roll radius r sets ω0 = √(g GM) / r: the roll period and the resonance."""
+    v = ParametricVessel("x", "", 100.0, 12.0, 4.0, 0.5, 1.2, 0.1, roll_radius=5.5)
+    assert v.roll_radius == 5.5
+    assert v.roll_period == pytest.approx(2 * math.pi * 5.5 / math.sqrt(GRAVITY * 1.2), rel=1e-14)
+    with pytest.raises(InputError) as err:
+        ParametricVessel("x", "", 100.0, 12.0, 4.0, 0.5, 1.2, 0.1, roll_radius=-1.0)
+    assert err.value.field == "vessel.roll_radius"
+
+
+def _table(**over):
+    from tacan_core.vessels import TableVessel
+
+    kw = dict(name="t", description="", omega=[0.5, 1.0], headings=[0.0, math.pi], speeds=[0.0],
+              rao_table=[[[[float(d + 1) * (1 + i) + 0.1 * j] for j in range(2)] for i in range(2)]
+                         for d in range(6)])
+    kw.update(over)
+    return TableVessel(**kw)
+
+
+def test_table_vessel_from_lists():
+    """Array-likes are taken: the table is stored as a read-only complex array and
+    interpolated (here at a tabulated point, and halfway in frequency)."""
+    v = _table()
+    assert v.rao_table.dtype == complex and not v.rao_table.flags.writeable
+    np.testing.assert_allclose(v.rao(1.0, math.pi), [(d + 1) * 2 + 0.1 for d in range(6)], rtol=1e-14)
+    np.testing.assert_allclose(v.rao(0.75, 0.0), [(d + 1) * 1.5 for d in range(6)], rtol=1e-14)
+
+
+@pytest.mark.parametrize("over,field,reason", [
+    ({"omega": [1.0, 0.5]}, "vessel.omega", "must be strictly increasing"),
+    ({"speeds": [0.0, 0.0]}, "vessel.speeds", "must be strictly increasing"),
+    ({"omega": [0.0, 1.0]}, "vessel.omega", "frequencies must be > 0, got 0"),
+    ({"headings": [0.0, 2 * math.pi]}, "vessel.headings", "must lie in [0, 2π)"),
+    ({"headings": [-0.1, 1.0]}, "vessel.headings", "must lie in [0, 2π)"),
+    ({"rao_table": np.zeros((6, 2, 2, 2))}, "vessel.rao", "expected shape (6, 2, 2, 1), got (6, 2, 2, 2)"),
+    ({"rao_table": np.full((6, 2, 2, 1), np.nan)}, "vessel.rao", "must be finite"),
+])
+def test_table_vessel_validation(over, field, reason):
+    with pytest.raises(InputError) as err:
+        _table(**over)
+    assert (err.value.field, err.value.reason) == (field, reason)
+
+
+def test_headings_checked_at_the_last_of_three():
+    with pytest.raises(InputError) as err:
+        _table(headings=[0.0, 1.0, 2 * math.pi + 0.1], rao_table=np.zeros((6, 2, 3, 1)))
+    assert err.value.field == "vessel.headings"
+
+
+def test_a_vessel_of_ones_own_plugs_into_irregular_motion():
+    """A user's Vessel subclass with only ``rao`` (a raft that follows the surface: heave
+    = −ζ) takes any finite speed through the base class's check_speed."""
+    from tacan_core.vessels import Vessel
+
+    class Raft(Vessel):
+        name, description = "raft", "heaves with the surface"
+
+        def rao(self, omega, wave_heading, speed=0.0):
+            omega, _ = np.broadcast_arrays(np.asarray(omega, float), np.asarray(wave_heading, float))
+            out = np.zeros((6,) + omega.shape, complex)
+            out[2] = -1.0
+            return out
+
+    raft = Raft()
+    assert raft.check_speed(3, "track.speed") == 3.0
+    with pytest.raises(InputError) as err:
+        raft.check_speed(float("nan"), "track.speed")
+    assert err.value.field == "track.speed"
+    m = waves.IrregularMotion(waves.sea_state(5), raft, 2.0, 3.0, seed=4, components=40)
+    assert m.speed == 3.0
+    t = np.linspace(0.0, 60.0, 31)
+    np.testing.assert_allclose(m.translation(t)[2], -m.elevation(t), rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("name", ["supply", "frigate"])
+def test_rao_refuses_non_finite_frequencies_and_headings(name):
+    """A NaN frequency or heading is an InputError naming it, not a silent NaN RAO."""
+    v = waves.vessel(name)
+    for args, field in (((float("nan"), 0.3), "omega"), (([0.5, float("inf")], 0.3), "omega"),
+                        ((0.5, float("nan")), "wave_heading")):
+        with pytest.raises(InputError) as err:
+            v.rao(*args)
+        assert err.value.field == field
+
+
+def test_single_frequency_table_gives_complex_raos():
+    """One tabulated frequency: every frequency up to it takes that row (complex, as
+    documented), above it zero."""
+    v = _table(omega=[0.8], rao_table=np.full((6, 1, 2, 1), 2.0 - 1.0j))
+    h = v.rao(np.array([0.3, 0.8, 1.2]), 0.4)
+    assert h.dtype == np.complex128 and h.shape == (6, 3)
+    np.testing.assert_array_equal(h[:, :2], 2.0 - 1.0j)
+    np.testing.assert_array_equal(h[:, 2], 0.0)
