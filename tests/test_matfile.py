@@ -105,3 +105,109 @@ def test_a_char_matrix_of_several_rows_reads_as_scipy_reads_it(tmp_path):
     scipy_io.savemat(path, {"names": np.array(["supply", "frigat"])})
     theirs = scipy_io.loadmat(path, squeeze_me=True)["names"]
     assert read_mat(path)["names"] == [str(x) for x in theirs] == ["supply", "frigat"]
+
+
+# ---------------------------------------------------------------- hand-built files
+# The level-5 format (MAT-File Format, The MathWorks, "Level 5 MAT-File Format"): a 128-byte
+# header, then tagged data elements; written here byte by byte with struct.
+import struct  # noqa: E402
+
+_MI_INT8, _MI_INT32, _MI_UINT32, _MI_DOUBLE, _MI_MATRIX = 1, 5, 6, 9, 14
+_MI_UTF8, _MI_UTF16, _MI_UTF32 = 16, 17, 18
+_MX_CELL, _MX_CHAR, _MX_DOUBLE, _MX_INT8 = 1, 4, 6, 8
+
+
+def _header(e: str, text: bytes = b"MATLAB 5.0 MAT-file, hand-built") -> bytes:
+    return text.ljust(116, b" ") + b"\0" * 8 + struct.pack(e + "H", 0x0100) + \
+        (b"IM" if e == "<" else b"MI")
+
+
+def _element(e: str, mi: int, payload: bytes, small: bool = True, pad: bool = True) -> bytes:
+    """One data element: the small form (type and count in one word) for <= 4 bytes."""
+    if small and len(payload) <= 4:
+        body = struct.pack(e + "I", (len(payload) << 16) | mi) + payload
+        return body + b"\0" * (8 - len(body)) if pad else body
+    body = struct.pack(e + "II", mi, len(payload)) + payload
+    return body + b"\0" * (-len(body) % 8) if pad else body
+
+
+def _matrix(e: str, name: str, cls: int, dims, *data: bytes, pad: bool = True) -> bytes:
+    inner = (_element(e, _MI_UINT32, struct.pack(e + "II", cls, 0))
+             + _element(e, _MI_INT32, struct.pack(e + f"{len(dims)}i", *dims))
+             + _element(e, _MI_INT8, name.encode("ascii")) + b"".join(data))
+    return struct.pack(e + "II", _MI_MATRIX, len(inner)) + inner + \
+        (b"\0" * (-len(inner) % 8) if pad else b"")
+
+
+def _doubles(e, values) -> bytes:
+    return _element(e, _MI_DOUBLE, struct.pack(e + f"{len(values)}d", *values))
+
+
+def test_big_endian_file(tmp_path):
+    """An 'MI' file (written on a big-endian machine): numbers and text as written, and
+    as scipy reads them."""
+    e = ">"
+    values = [1.5, -2.0, 3.25, 1e300, -0.0, 7.0]
+    text = "TACAN"
+    body = (_matrix(e, "a", _MX_DOUBLE, (2, 3), _doubles(e, values))
+            + _matrix(e, "s", _MX_CHAR, (1, len(text)),
+                      _element(e, 4, struct.pack(e + f"{len(text)}H", *map(ord, text)))))
+    path = tmp_path / "big.mat"
+    path.write_bytes(_header(e) + body)
+    ours = read_mat(path)
+    np.testing.assert_array_equal(ours["a"], np.array(values).reshape(2, 3, order="F"))
+    assert ours["s"] == text
+    theirs = scipy_io.loadmat(path, squeeze_me=True)
+    np.testing.assert_array_equal(ours["a"], theirs["a"])
+    assert theirs["s"] == text
+
+
+@pytest.mark.parametrize("head", [b"\x89HDF\r\n\x1a\n", b"MATLAB 7.3 MAT-file, Platform: GLNXA64"])
+def test_hdf5_files_are_refused_by_name(tmp_path, head):
+    path = tmp_path / "v73.mat"
+    path.write_bytes(head + b"\0" * (512 - len(head)))
+    with pytest.raises(InputError) as err:
+        read_mat(path, field="vessel")
+    assert err.value.field == "vessel"
+    assert err.value.reason == f"{path} is a MATLAB -v7.3 (HDF5) file; save it with -v7"
+
+
+@pytest.mark.parametrize("e", ["<", ">"])
+def test_unicode_char_arrays(tmp_path, e):
+    """Char data as miUTF8, miUTF16 and miUTF32 (code units: MATLAB's characters)."""
+    text = "Øresund ±5° ß"
+    body = (_matrix(e, "u8", _MX_CHAR, (1, len(text)), _element(e, _MI_UTF8, text.encode("utf-8")))
+            + _matrix(e, "u16", _MX_CHAR, (1, len(text)),
+                      _element(e, _MI_UTF16, struct.pack(e + f"{len(text)}H", *map(ord, text))))
+            + _matrix(e, "u32", _MX_CHAR, (1, len(text)),
+                      _element(e, _MI_UTF32, struct.pack(e + f"{len(text)}I", *map(ord, text)))))
+    path = tmp_path / "u.mat"
+    path.write_bytes(_header(e) + body)
+    assert read_mat(path) == {"u8": text, "u16": text, "u32": text}
+
+
+def test_a_cell_holding_a_bare_number_is_refused(tmp_path):
+    e = "<"
+    path = tmp_path / "cell.mat"
+    path.write_bytes(_header(e) + _matrix(e, "c", _MX_CELL, (1, 1), _doubles(e, [1.0])))
+    with pytest.raises(InputError) as err:
+        read_mat(path)
+    assert err.value.reason == "variable 'c': cell 0 is not an array"
+
+
+def test_unpadded_small_last_element_and_a_stray_tail(tmp_path):
+    """A writer that leaves out the padding of a matrix's last small element (its byte
+    count stops at the data) is read; 1-3 stray bytes after the last variable are a
+    truncated element, named with its byte offset after the header."""
+    e = "<"
+    small = _element(e, _MI_INT8, struct.pack("b", -7), pad=False)     # 4 + 1 bytes
+    var = _matrix(e, "k", _MX_INT8, (1, 1), small, pad=False)
+    path = tmp_path / "unpadded.mat"
+    path.write_bytes(_header(e) + var + b"\0" * (-len(var) % 8))
+    got = read_mat(path)
+    assert got == {"k": -7} and got["k"].dtype == np.int8
+    good = _matrix(e, "a", _MX_DOUBLE, (1, 2), _doubles(e, [1.0, 2.0]))
+    path.write_bytes(_header(e) + good + b"\0\0")
+    with pytest.raises(InputError) as err:
+        read_mat(path)
+    assert err.value.reason == f"truncated data element at byte {len(good)}"
