@@ -298,3 +298,23 @@ def test_single_frequency_table_gives_complex_raos():
     assert h.dtype == np.complex128 and h.shape == (6, 3)
     np.testing.assert_array_equal(h[:, :2], 2.0 - 1.0j)
     np.testing.assert_array_equal(h[:, 2], 0.0)
+
+
+def test_the_highest_tabulated_frequency_is_inside_the_table():
+    """At ω = the last tabulated frequency the RAO is that row of the table (not the zero
+    of shorter waves), at every tabulated heading and speed."""
+    v = waves.vessel("s175")
+    for j, u in enumerate(v.speeds):
+        h = v.rao(np.full(v.headings.size, v.omega[-1]), v.headings, u)
+        np.testing.assert_allclose(h, v.rao_table[:, -1, :, j], rtol=1e-12, atol=0)
+        assert np.all(np.abs(h[2:5]) > 0)
+
+
+@pytest.mark.parametrize("name,speed,span", [("supply", 2.0, "0 m/s only"),
+                                             ("s175", 20.0, "0 to 10.2889 m/s")])
+def test_speed_outside_the_table_says_its_speeds(name, speed, span):
+    """The span is the table's own: supply has zero speed only, s175 0 to 20 kn (10.28889 m/s)."""
+    with pytest.raises(InputError) as err:
+        waves.vessel(name).rao(1.0, 0.0, speed)
+    assert err.value.reason == (f"{speed:g} m/s is outside the speeds of the {name!r} RAO "
+                                f"table ({span})")
