@@ -453,3 +453,41 @@ def test_recorded_span_error_lists_the_first_ten_samples_outside():
     assert err.value.field == "motion.t"
     assert err.value.indices == tuple(range(5, 15))
     assert err.value.reason == "t = 2.5 s is outside the recorded span [0, 2] s"
+
+
+@pytest.mark.parametrize("earth", ["wgs84", "flat"])
+def test_ship_state_on_a_geodetic_track_in_an_irregular_sea(earth):
+    """Due north at U from 56° N: on the WGS-84 track the ship is at the moving frame's
+    origin plus its wave translation; on the flat plane it is U t north of the start
+    (the meridian arc) plus the translation. Course 0, so surge is north, sway east."""
+    from tacan_core.flightpaths import GeodeticTrack
+    from tacan_core.motion import ship_state
+
+    u = 7.7
+    track = GeodeticTrack(latitude=math.radians(56.0), longitude=math.radians(3.0), course=0.0,
+                          speed=u, earth=earth)
+    m = waves.IrregularMotion(waves.sea_state(5), "frigate", math.radians(120), u, seed=1,
+                              components=50)
+    t = np.linspace(0.0, 120.0, 7)
+    ship = ship_state(track, m, t)
+    surge, sway, heave = m.translation(t)
+    north = u * t if earth == "flat" else 0.0
+    np.testing.assert_allclose(ship.position, np.stack([north + surge, sway, heave], axis=-1),
+                               rtol=0, atol=1e-6)
+    np.testing.assert_array_equal(ship.roll, m.attitude(t)[0])
+
+
+def test_scenario_solve_at_keeps_the_scenario_model():
+    """frigate-ss5 (irregular sea) with the printed model: Scenario.solve_at solves with
+    model="paper", whose lever arm misses (errata E10: pointing error above 1e-3 rad)
+    where the exact model points to 1e-9, and it equals simulate's series at those times."""
+    import dataclasses
+
+    sc = dataclasses.replace(core.SCENARIOS["frigate-ss5"], model="paper", duration=2.0)
+    res = sc.run()
+    idx = [0, 37, 99]
+    _, _, sol = sc.solve_at(res.t[idx])
+    np.testing.assert_array_equal(sol.alpha, res.solution.alpha[idx])
+    assert np.max(sol.pointing_error) > 1e-3
+    _, _, exact = dataclasses.replace(sc, model="exact").solve_at(res.t[idx])
+    assert np.max(exact.pointing_error) < 1e-9
