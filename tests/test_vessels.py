@@ -318,3 +318,22 @@ def test_speed_outside_the_table_says_its_speeds(name, speed, span):
         waves.vessel(name).rao(1.0, 0.0, speed)
     assert err.value.reason == (f"{speed:g} m/s is outside the speeds of the {name!r} RAO "
                                 f"table ({span})")
+
+
+@pytest.mark.parametrize("name", ["supply", "s175"])
+def test_a_fresh_load_of_a_bundled_table_keeps_its_particulars(name, monkeypatch):
+    """Loaded from the package data (not from the cache of an earlier call), a bundled
+    table keeps the main particulars of its MSS file (supply: Lpp 82.8 m, B 19.2 m, T 6 m,
+    GM 2.144 m, as scipy reads tests/data/supply.mat)."""
+    from tacan_core import vessels
+
+    monkeypatch.setattr(vessels, "_CACHE", {})
+    v = vessels.vessel(name)
+    assert set(v.particulars) >= {"length_m", "beam_m", "draught_m", "gm_m"}
+    if name == "supply":
+        sio = pytest.importorskip("scipy.io")
+        main = sio.loadmat(SUPPLY_MAT, squeeze_me=True, struct_as_record=False)["vessel"].main
+        assert v.particulars["length_m"] == pytest.approx(float(main.Lpp), rel=1e-15)
+        assert v.particulars["gm_m"] == pytest.approx(float(main.GM_T), rel=1e-15)
+    else:
+        assert v.particulars["length_m"] == pytest.approx(175.0, rel=1e-6)

@@ -491,3 +491,93 @@ def test_scenario_solve_at_keeps_the_scenario_model():
     assert np.max(sol.pointing_error) > 1e-3
     _, _, exact = dataclasses.replace(sc, model="exact").solve_at(res.t[idx])
     assert np.max(exact.pointing_error) < 1e-9
+
+
+# ---------------------------------------------------------------- more edges (mutmut survivors)
+@pytest.mark.parametrize("seed", [True, 2.5, -1, "1"])
+def test_seed_must_be_a_non_negative_integer(seed):
+    with pytest.raises(InputError) as err:
+        waves.IrregularMotion(waves.sea_state(4), "supply", 1.0, seed=seed, components=10)
+    assert (err.value.field, err.value.reason) == ("seed", f"must be an integer >= 0, got {seed!r}")
+
+
+def test_spreading_quadrature_by_hand():
+    """s = 1, five points over [−π/2, π/2]: D ∝ cos²θ = 0, ½, 1, ½, 0, trapezoid end
+    weights halved (zero here), normalised: 0, ¼, ½, ¼, 0."""
+    theta, weight = waves.spreading_quadrature(1.0, 5)
+    np.testing.assert_allclose(theta, [-math.pi / 2, -math.pi / 4, 0.0, math.pi / 4, math.pi / 2],
+                               rtol=0, atol=1e-15)
+    np.testing.assert_allclose(weight, [0.0, 0.25, 0.5, 0.25, 0.0], rtol=0, atol=1e-15)
+    theta, weight = waves.spreading_quadrature(None)
+    assert theta.tolist() == [0.0] and weight.tolist() == [1.0]
+
+
+def test_one_component_and_read_only_realisation():
+    """components = 1 is allowed: one wave over the whole band, a = √(2 S(ω₁) (ω_hi − ω_lo));
+    the realisation's arrays cannot be changed behind its coefficients' back."""
+    spec = waves.sea_state(5)
+    m = waves.IrregularMotion(spec, "supply", 1.0, seed=3, components=1)
+    lo, hi = spec.band(1e-3)
+    assert m.omega.shape == (1,) and lo <= m.omega[0] <= hi
+    assert m.amplitude[0] == pytest.approx(math.sqrt(2 * float(spec(m.omega[0])) * (hi - lo)), rel=1e-12)
+    for name in ("omega", "phase", "heading", "amplitude", "omega_e", "coefficients"):
+        with pytest.raises(ValueError, match="read-only"):
+            getattr(m, name)[0] = 0.0
+
+
+def test_series_errors_name_t():
+    m = waves.IrregularMotion(waves.sea_state(4), "supply", 1.0, seed=1, components=10)
+    for call in (lambda: m.series([0.0, float("nan")]), lambda: m.attitude(float("inf")),
+                 lambda: m.translation([float("nan")]), lambda: m.elevation(float("nan"))):
+        with pytest.raises(InputError) as err:
+            call()
+        assert err.value.field == "t"
+
+
+def _pm_closed_form(hs, tp, w):
+    wp = 2 * math.pi / tp
+    return 5.0 / 16.0 * hs ** 2 * wp ** 4 * w ** -5.0 * np.exp(-1.25 * (w / wp) ** -4)
+
+
+def test_spectrum_in_double_precision_and_zero_at_and_below_zero():
+    """S(ω) is evaluated in float64 whatever the input's dtype (float32 frequencies give the
+    closed form at those frequencies to 1e-13), and is 0 for ω <= 0 (ω = 0 included)."""
+    w32 = np.array([0.4, 0.65, 1.3], dtype=np.float32)
+    for spec in (waves.pierson_moskowitz(3.25, 9.7), waves.jonswap(3.25, 9.7, 3.3)):
+        got = spec(w32)
+        assert got.dtype == np.float64
+        want = spec(w32.astype(np.float64))
+        np.testing.assert_allclose(got, want, rtol=1e-13)
+        np.testing.assert_array_equal(spec(np.array([-1.0, 0.0])), 0.0)
+        assert float(spec(0.0)) == 0.0
+    np.testing.assert_allclose(waves.pierson_moskowitz(3.25, 9.7)(w32),
+                               _pm_closed_form(3.25, 9.7, w32.astype(np.float64)), rtol=1e-13)
+
+
+@pytest.mark.parametrize("call,field,reason", [
+    (lambda: waves.pierson_moskowitz(float("nan"), 9.0), "hs", "must be finite, got nan"),
+    (lambda: waves.pierson_moskowitz(3.0, 0.0), "tp", "must be > 0, got 0.0"),
+    (lambda: waves.pierson_moskowitz(3.0, -4.0), "tp", "must be > 0, got -4.0"),
+    (lambda: waves.Spectrum(3.0, 50.0), "tp", "must be within 1 to 40 s, got 50"),
+])
+def test_spectrum_validation_reasons(call, field, reason):
+    with pytest.raises(InputError) as err:
+        call()
+    assert (err.value.field, err.value.reason) == (field, reason)
+
+
+def test_spectrum_stores_floats():
+    s = waves.Spectrum(np.int64(3), 9, 2)
+    assert (type(s.hs), type(s.tp), type(s.gamma)) == (float, float, float)
+    assert (s.hs, s.tp, s.gamma) == (3.0, 9.0, 2.0)
+
+
+def test_harmonic_in_double_precision():
+    """A sinusoid of float32 times is A sin(2π t / T + φ) in float64 at those times."""
+    h = core.Harmonic(math.radians(15), 9.0, 0.5)
+    t32 = np.linspace(0.0, 300.0, 101, dtype=np.float32)
+    t64 = t32.astype(np.float64)
+    got = h(t32)
+    assert got.dtype == np.float64
+    np.testing.assert_allclose(got, math.radians(15) * np.sin(2 * math.pi * t64 / 9.0 + 0.5),
+                               rtol=0, atol=1e-14)
