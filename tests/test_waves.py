@@ -581,3 +581,22 @@ def test_harmonic_in_double_precision():
     assert got.dtype == np.float64
     np.testing.assert_allclose(got, math.radians(15) * np.sin(2 * math.pi * t64 / 9.0 + 0.5),
                                rtol=0, atol=1e-14)
+
+
+def test_a_flat_track_refuses_a_geodetic_target_and_sight_names_t():
+    from tacan_core.flightpaths import StraightLeg
+    from tacan_core.motion import scene, sight
+
+    track = core.ShipTrack(position=(0.0, 0.0, 0.0), heading=0.0, speed=5.0)
+    m = waves.IrregularMotion(waves.sea_state(4), "frigate", 2.0, 5.0, seed=1, components=10)
+    leg = StraightLeg(math.radians(56.5), math.radians(3.0), height=3000.0, course=0.0, speed=100.0)
+    want = ("target", "a geodetic target needs a geodetic ship track (GeodeticTrack or "
+                      "WaypointTrack), not a flat ShipTrack")
+    for call in (lambda: scene(track, m, leg, np.zeros(2)),
+                 lambda: sight(track, leg, np.zeros(2), np.zeros((2, 3)))):
+        with pytest.raises(InputError) as err:
+            call()
+        assert (err.value.field, err.value.reason) == want
+    with pytest.raises(InputError) as err:
+        sight(track, core.Target((1000.0, 0.0, -100.0)), [0.0, float("nan")], np.zeros((2, 3)))
+    assert err.value.field == "t"
