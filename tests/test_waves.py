@@ -346,3 +346,257 @@ def test_irregular_motion_refuses_what_is_not_a_vessel():
     with pytest.raises(InputError) as err:
         waves.IrregularMotion(waves.sea_state(5), 3, 0.0, 0.0)
     assert str(err.value) == "vessel: expected a Vessel or a name, got int"
+
+
+# ---------------------------------------------------------------- edges (mutmut survivors)
+@pytest.mark.parametrize("s", [0.5, 1.0, 2.0])
+def test_spreading_density_is_zero_from_a_right_angle_on(s):
+    """D(θ) = 0 for |θ| >= π/2 (the docstring's definition): exactly zero at ±π/2, where
+    cos θ rounds to 6e-17 and cos^2s θ would leave a tiny positive density."""
+    theta = np.array([-math.pi, -0.5 * math.pi, 0.5 * math.pi, 2.0, 3.0])
+    np.testing.assert_array_equal(waves.spreading_density(theta, s), 0.0)
+    inside = waves.spreading_density(np.array([0.0, 1.0]), s)
+    norm = math.gamma(s + 1) / (math.sqrt(math.pi) * math.gamma(s + 0.5))
+    np.testing.assert_allclose(inside, norm * np.cos([0.0, 1.0]) ** (2 * s), rtol=1e-13)
+
+
+def test_wave_elevation_off_the_track_is_the_documented_sum():
+    """ζ(x, y, t) = Σ a_i cos(ω_i t − k_i ((x − x0) cos μ_i + (y − y0) sin μ_i) + ε_i) with
+    μ_i = K0 + β_i, summed directly at points away from the ship's track (on the track
+    only cos(K0 − μ_i) enters, which cannot tell K0 + β from K0 − β)."""
+    k0 = math.radians(35)
+    track = core.ShipTrack(position=(120.0, -40.0, 0.0), heading=k0, speed=5.0)
+    m = waves.IrregularMotion(waves.sea_state(5), "frigate", math.radians(60), 5.0,
+                              spreading=4.0, seed=3, components=60)
+    rng = np.random.default_rng(8)
+    x, y, t = rng.uniform(-800, 800, 9), rng.uniform(-800, 800, 9), 17.3
+    k = m.omega ** 2 / 9.81
+    mu = k0 + m.heading
+    want = np.array([np.sum(m.amplitude * np.cos(m.omega * t - k * ((xi - 120.0) * np.cos(mu)
+                                                                   + (yi + 40.0) * np.sin(mu)) + m.phase))
+                     for xi, yi in zip(x, y)])
+    scale = m.amplitude.sum()
+    np.testing.assert_allclose(m.wave_elevation(x, y, t, track), want, rtol=0, atol=1e-11 * scale)
+    grid = m.wave_elevation_grid(x, y[:3], t, track)
+    np.testing.assert_allclose(np.diag(grid[:3]), want[:3], rtol=0, atol=1e-11 * scale)
+
+
+def test_a_beam_sea_runs_toward_starboard():
+    """One long-crested component, β = π/2, ship heading east (K0 = π/2): the crest runs
+    south at the phase speed c = g/ω, so ζ(x − c τ, y, t + τ) = ζ(x, y, t), and along the
+    crest (east-west) the elevation does not change."""
+    track = core.ShipTrack(position=(0.0, 0.0, 0.0), heading=0.5 * math.pi, speed=0.0)
+    m = waves.IrregularMotion(waves.sea_state(5), "supply", 0.5 * math.pi, 0.0, seed=5,
+                              components=1)
+    c = 9.81 / m.omega[0]
+    a = m.amplitude[0]
+    for tau in (1.7, 4.0):
+        here = m.wave_elevation(30.0, 10.0, 2.0, track)
+        there = m.wave_elevation(30.0 - c * tau, 10.0, 2.0 + tau, track)
+        assert float(there) == pytest.approx(float(here), abs=1e-9 * a)
+        moved_north = m.wave_elevation(30.0 + c * tau, 10.0, 2.0 + tau, track)
+        assert abs(float(moved_north) - float(here)) > 1e-3 * a
+    np.testing.assert_allclose(m.wave_elevation(30.0, [-400.0, 0.0, 250.0], 2.0, track),
+                               float(m.wave_elevation(30.0, 10.0, 2.0, track)), atol=1e-9 * a)
+
+
+def test_fastest_angular_frequency_is_the_largest_encounter_frequency():
+    """max_i |ω_i − ω_i² U cos β_i / g| (the encounter frequency), here in a following
+    quartering sea at speed where some components fold to negative ω_e."""
+    m = waves.IrregularMotion(waves.sea_state(6), "s175", math.radians(30), 7.7, seed=2)
+    w_e = m.omega - m.omega ** 2 * 7.7 * np.cos(m.heading) / 9.81
+    assert np.any(w_e < 0)
+    assert m.fastest_angular_frequency() == pytest.approx(np.max(np.abs(w_e)), rel=1e-14)
+
+
+def test_sea_field_errors_name_the_argument():
+    m = waves.IrregularMotion(waves.sea_state(4), "supply", 1.0, seed=1, components=20)
+    for call, field in ((lambda: m.wave_elevation(0.0, 0.0, float("nan")), "t"),
+                        (lambda: m.wave_elevation([0.0, float("inf")], 0.0, 1.0), "x"),
+                        (lambda: m.wave_elevation_grid([0.0], [float("nan")], 1.0), "y"),
+                        (lambda: m.wave_elevation_grid([float("nan")], [0.0], 1.0), "x"),
+                        (lambda: m.wave_elevation_grid([0.0], [0.0], float("inf")), "t")):
+        with pytest.raises(InputError) as err:
+            call()
+        assert err.value.field == field
+    with pytest.raises(InputError) as err:
+        waves.RecordedMotion.from_arrays([0.0, 1.0], [0.0, float("nan")], [0.0, 0.0], [0.0, 0.0])
+    assert err.value.field == "motion.roll" and err.value.indices == (1,)
+
+
+def test_recorded_csv_header_and_path_errors(tmp_path):
+    empty = tmp_path / "empty.csv"
+    empty.write_text("")
+    with pytest.raises(InputError) as err:
+        waves.RecordedMotion.from_csv(empty)
+    assert err.value.field == "motion.columns"
+    assert err.value.reason == (f"{empty} lacks the column(s) t_s, roll_deg, pitch_deg, yaw_deg "
+                                "(header: empty)")
+    two = tmp_path / "two.csv"
+    two.write_text("t_s, roll_deg ,heave_m\n0,1,2\n1,1,2\n")
+    with pytest.raises(InputError) as err:
+        waves.RecordedMotion.from_csv(two)
+    assert err.value.reason == (f"{two} lacks the column(s) pitch_deg, yaw_deg "
+                                "(header: t_s, roll_deg, heave_m)")
+    missing = tmp_path / "nowhere.csv"
+    with pytest.raises(InputError) as err:
+        waves.RecordedMotion.from_csv(missing)
+    assert err.value.field == "motion.path"
+    assert err.value.reason.startswith(f"cannot read {missing}: ")
+
+
+def test_recorded_span_error_lists_the_first_ten_samples_outside():
+    rec = waves.RecordedMotion([0.0, 1.0, 2.0], [0.0, 0.1, 0.2], [0.0] * 3, [0.0] * 3)
+    t = np.concatenate([np.linspace(0.0, 2.0, 5), 2.5 + np.arange(14.0)])  # 14 outside, from 5 on
+    with pytest.raises(InputError) as err:
+        rec.attitude(t)
+    assert err.value.field == "motion.t"
+    assert err.value.indices == tuple(range(5, 15))
+    assert err.value.reason == "t = 2.5 s is outside the recorded span [0, 2] s"
+
+
+@pytest.mark.parametrize("earth", ["wgs84", "flat"])
+def test_ship_state_on_a_geodetic_track_in_an_irregular_sea(earth):
+    """Due north at U from 56° N: on the WGS-84 track the ship is at the moving frame's
+    origin plus its wave translation; on the flat plane it is U t north of the start
+    (the meridian arc) plus the translation. Course 0, so surge is north, sway east."""
+    from tacan_core.flightpaths import GeodeticTrack
+    from tacan_core.motion import ship_state
+
+    u = 7.7
+    track = GeodeticTrack(latitude=math.radians(56.0), longitude=math.radians(3.0), course=0.0,
+                          speed=u, earth=earth)
+    m = waves.IrregularMotion(waves.sea_state(5), "frigate", math.radians(120), u, seed=1,
+                              components=50)
+    t = np.linspace(0.0, 120.0, 7)
+    ship = ship_state(track, m, t)
+    surge, sway, heave = m.translation(t)
+    north = u * t if earth == "flat" else 0.0
+    np.testing.assert_allclose(ship.position, np.stack([north + surge, sway, heave], axis=-1),
+                               rtol=0, atol=1e-6)
+    np.testing.assert_array_equal(ship.roll, m.attitude(t)[0])
+
+
+def test_scenario_solve_at_keeps_the_scenario_model():
+    """frigate-ss5 (irregular sea) with the printed model: Scenario.solve_at solves with
+    model="paper", whose lever arm misses (errata E10: pointing error above 1e-3 rad)
+    where the exact model points to 1e-9, and it equals simulate's series at those times."""
+    import dataclasses
+
+    sc = dataclasses.replace(core.SCENARIOS["frigate-ss5"], model="paper", duration=2.0)
+    res = sc.run()
+    idx = [0, 37, 99]
+    _, _, sol = sc.solve_at(res.t[idx])
+    np.testing.assert_array_equal(sol.alpha, res.solution.alpha[idx])
+    assert np.max(sol.pointing_error) > 1e-3
+    _, _, exact = dataclasses.replace(sc, model="exact").solve_at(res.t[idx])
+    assert np.max(exact.pointing_error) < 1e-9
+
+
+# ---------------------------------------------------------------- more edges (mutmut survivors)
+@pytest.mark.parametrize("seed", [True, 2.5, -1, "1"])
+def test_seed_must_be_a_non_negative_integer(seed):
+    with pytest.raises(InputError) as err:
+        waves.IrregularMotion(waves.sea_state(4), "supply", 1.0, seed=seed, components=10)
+    assert (err.value.field, err.value.reason) == ("seed", f"must be an integer >= 0, got {seed!r}")
+
+
+def test_spreading_quadrature_by_hand():
+    """s = 1, five points over [−π/2, π/2]: D ∝ cos²θ = 0, ½, 1, ½, 0, trapezoid end
+    weights halved (zero here), normalised: 0, ¼, ½, ¼, 0."""
+    theta, weight = waves.spreading_quadrature(1.0, 5)
+    np.testing.assert_allclose(theta, [-math.pi / 2, -math.pi / 4, 0.0, math.pi / 4, math.pi / 2],
+                               rtol=0, atol=1e-15)
+    np.testing.assert_allclose(weight, [0.0, 0.25, 0.5, 0.25, 0.0], rtol=0, atol=1e-15)
+    theta, weight = waves.spreading_quadrature(None)
+    assert theta.tolist() == [0.0] and weight.tolist() == [1.0]
+
+
+def test_one_component_and_read_only_realisation():
+    """components = 1 is allowed: one wave over the whole band, a = √(2 S(ω₁) (ω_hi − ω_lo));
+    the realisation's arrays cannot be changed behind its coefficients' back."""
+    spec = waves.sea_state(5)
+    m = waves.IrregularMotion(spec, "supply", 1.0, seed=3, components=1)
+    lo, hi = spec.band(1e-3)
+    assert m.omega.shape == (1,) and lo <= m.omega[0] <= hi
+    assert m.amplitude[0] == pytest.approx(math.sqrt(2 * float(spec(m.omega[0])) * (hi - lo)), rel=1e-12)
+    for name in ("omega", "phase", "heading", "amplitude", "omega_e", "coefficients"):
+        with pytest.raises(ValueError, match="read-only"):
+            getattr(m, name)[0] = 0.0
+
+
+def test_series_errors_name_t():
+    m = waves.IrregularMotion(waves.sea_state(4), "supply", 1.0, seed=1, components=10)
+    for call in (lambda: m.series([0.0, float("nan")]), lambda: m.attitude(float("inf")),
+                 lambda: m.translation([float("nan")]), lambda: m.elevation(float("nan"))):
+        with pytest.raises(InputError) as err:
+            call()
+        assert err.value.field == "t"
+
+
+def _pm_closed_form(hs, tp, w):
+    wp = 2 * math.pi / tp
+    return 5.0 / 16.0 * hs ** 2 * wp ** 4 * w ** -5.0 * np.exp(-1.25 * (w / wp) ** -4)
+
+
+def test_spectrum_in_double_precision_and_zero_at_and_below_zero():
+    """S(ω) is evaluated in float64 whatever the input's dtype (float32 frequencies give the
+    closed form at those frequencies to 1e-13), and is 0 for ω <= 0 (ω = 0 included)."""
+    w32 = np.array([0.4, 0.65, 1.3], dtype=np.float32)
+    for spec in (waves.pierson_moskowitz(3.25, 9.7), waves.jonswap(3.25, 9.7, 3.3)):
+        got = spec(w32)
+        assert got.dtype == np.float64
+        want = spec(w32.astype(np.float64))
+        np.testing.assert_allclose(got, want, rtol=1e-13)
+        np.testing.assert_array_equal(spec(np.array([-1.0, 0.0])), 0.0)
+        assert float(spec(0.0)) == 0.0
+    np.testing.assert_allclose(waves.pierson_moskowitz(3.25, 9.7)(w32),
+                               _pm_closed_form(3.25, 9.7, w32.astype(np.float64)), rtol=1e-13)
+
+
+@pytest.mark.parametrize("call,field,reason", [
+    (lambda: waves.pierson_moskowitz(float("nan"), 9.0), "hs", "must be finite, got nan"),
+    (lambda: waves.pierson_moskowitz(3.0, 0.0), "tp", "must be > 0, got 0.0"),
+    (lambda: waves.pierson_moskowitz(3.0, -4.0), "tp", "must be > 0, got -4.0"),
+    (lambda: waves.Spectrum(3.0, 50.0), "tp", "must be within 1 to 40 s, got 50"),
+])
+def test_spectrum_validation_reasons(call, field, reason):
+    with pytest.raises(InputError) as err:
+        call()
+    assert (err.value.field, err.value.reason) == (field, reason)
+
+
+def test_spectrum_stores_floats():
+    s = waves.Spectrum(np.int64(3), 9, 2)
+    assert (type(s.hs), type(s.tp), type(s.gamma)) == (float, float, float)
+    assert (s.hs, s.tp, s.gamma) == (3.0, 9.0, 2.0)
+
+
+def test_harmonic_in_double_precision():
+    """A sinusoid of float32 times is A sin(2π t / T + φ) in float64 at those times."""
+    h = core.Harmonic(math.radians(15), 9.0, 0.5)
+    t32 = np.linspace(0.0, 300.0, 101, dtype=np.float32)
+    t64 = t32.astype(np.float64)
+    got = h(t32)
+    assert got.dtype == np.float64
+    np.testing.assert_allclose(got, math.radians(15) * np.sin(2 * math.pi * t64 / 9.0 + 0.5),
+                               rtol=0, atol=1e-14)
+
+
+def test_a_flat_track_refuses_a_geodetic_target_and_sight_names_t():
+    from tacan_core.flightpaths import StraightLeg
+    from tacan_core.motion import scene, sight
+
+    track = core.ShipTrack(position=(0.0, 0.0, 0.0), heading=0.0, speed=5.0)
+    m = waves.IrregularMotion(waves.sea_state(4), "frigate", 2.0, 5.0, seed=1, components=10)
+    leg = StraightLeg(math.radians(56.5), math.radians(3.0), height=3000.0, course=0.0, speed=100.0)
+    want = ("target", "a geodetic target needs a geodetic ship track (GeodeticTrack or "
+                      "WaypointTrack), not a flat ShipTrack")
+    for call in (lambda: scene(track, m, leg, np.zeros(2)),
+                 lambda: sight(track, leg, np.zeros(2), np.zeros((2, 3)))):
+        with pytest.raises(InputError) as err:
+            call()
+        assert (err.value.field, err.value.reason) == want
+    with pytest.raises(InputError) as err:
+        sight(track, core.Target((1000.0, 0.0, -100.0)), [0.0, float("nan")], np.zeros((2, 3)))
+    assert err.value.field == "t"
