@@ -142,6 +142,10 @@ def test_too_many_runs_and_files(tmp_path):
     with pytest.raises(SweepSpecError, match="not valid TOML") as err:
         engine.load_spec(bad)
     assert err.value.field == "spec"
+    with pytest.raises(SweepSpecError) as err:
+        engine.load_spec(tmp_path / "missing.toml")
+    assert err.value.field == "spec" and err.value.reason.startswith("cannot read ")
+    assert "No such file" in err.value.reason
     js = tmp_path / "s.json"
     js.write_text(json.dumps(SMALL))
     toml = tmp_path / "small.toml"
@@ -216,6 +220,8 @@ def test_a_stop_event_keeps_completed_blocks_and_a_rerun_finishes(client, tmp_pa
     first = engine.run_sweep(spec, run_request, tmp_path / "out", client=client, stop=stop,
                              on_block=lambda b, n: stop.set())
     assert 0 < first.num_rows < spec.runs
+    state = engine.sweep_state(tmp_path / "out")  # what `tacan sweep` reports after a Ctrl-C
+    assert state["runs_done"] == first.num_rows and state["blocks_done"] == first.num_rows // 2
     kept = {p.name: p.stat().st_ino for p in (tmp_path / "out").glob("block-*.parquet")}
     full = engine.run_sweep(spec, run_request, tmp_path / "out", client=client)
     assert {n: (tmp_path / "out" / n).stat().st_ino for n in kept} == kept  # not rewritten
@@ -228,6 +234,9 @@ def test_another_spec_in_the_same_directory_is_refused(client, tmp_path):
     with pytest.raises(SweepSpecError, match="holds another sweep"):
         sweep(other, tmp_path, client=client)
     sweep({**SMALL, "name": "renamed"}, tmp_path, client=client)  # the name does not change the rows
+    # 20 runs in blocks of 3: six full blocks and a last one of 2 runs (not 3)
+    assert engine.sweep_state(tmp_path) == {"name": "small", "runs": 20, "runs_done": 20, "blocks": 7,
+                                            "blocks_done": 7}
 
 
 def test_a_run_refused_by_the_kinematics_is_a_row_with_its_error(client, tmp_path):
@@ -349,3 +358,48 @@ def test_progress_line_counts_this_sessions_rate(monkeypatch):
     line = out.getvalue().strip()
     assert "80/200 runs (40%)" in line and "3.00 runs/s" in line and "0:00:40 left" in line, line
     assert "0:00:10 elapsed" in line and line.count("#") == int(24 * 0.4)
+
+
+def test_progress_on_a_terminal_redraws_one_line_five_times_a_second(monkeypatch):
+    import io
+
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    clock = [100.0]
+    monkeypatch.setattr(engine.time, "monotonic", lambda: clock[0])
+    out = Terminal()
+    bar = engine.Progress(10, stream=out, every_s=100.0, label="waves")  # every_s: 0.2 s on a terminal
+    bar.update(3)
+    clock[0] += 0.3
+    bar.update(5)
+    clock[0] += 0.1
+    bar.update(6)  # 0.1 s after the last draw: not drawn
+    bar.close()
+    text = out.getvalue()
+    draws = text.split("\r")[1:]
+    assert text.startswith("\r") and text.endswith("\x1b[K\n") and len(draws) == 3, repr(text)
+    assert draws[0].startswith("waves [" + "#" * 7 + "." * 17 + "] 3/10 runs (30%)"), draws[0]
+    assert draws[1].startswith("waves [" + "#" * 12 + "." * 12 + "] 5/10 runs (50%)"), draws[1]
+    assert draws[2].startswith("waves [" + "#" * 14 + "." * 10 + "] 6/10 runs (60%)"), draws[2]
+
+
+def test_progress_off_a_terminal_prints_every_few_seconds_and_at_the_close(monkeypatch):
+    import io
+
+    clock = [100.0]
+    monkeypatch.setattr(engine.time, "monotonic", lambda: clock[0])
+    out = io.StringIO()
+    bar = engine.Progress(400, stream=out, every_s=5.0)
+    bar.update(0)
+    clock[0] += 3600.0
+    bar.update(100)  # 100 runs in an hour; 300 left at that rate: 3 h
+    clock[0] += 1.0
+    bar.update(101)  # 1 s after the last line: not printed
+    bar.close()      # always printed
+    lines = out.getvalue().splitlines()
+    assert len(lines) == 3, lines
+    assert lines[1] == ("sweep [" + "#" * 6 + "." * 18 + "] 100/400 runs (25%), 0.03 runs/s, "
+                        "3:00:00 left, 1:00:00 elapsed"), lines[1]
+    assert lines[2].startswith("sweep [" + "#" * 6 + "." * 18 + "] 101/400 runs (25%)"), lines[2]
