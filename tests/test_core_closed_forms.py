@@ -312,6 +312,9 @@ def test_shape_and_type_errors_of_the_motion_stage():
         HarmonicMotion(pitch=1.0)
     with pytest.raises(ValueError, match=r"^reference: expected a ShipState or None, got tuple$"):
         core.solver.gimbal_angles_only(MAST, ShipState((0.0, 0.0, 0.0)), TARGET, reference=(0, 0, 0))
+    with pytest.raises(ValueError, match=r"^mast: expected a Mast, got dict$") as exc:
+        core.solver.pointing_error_of({"offset": 0.0}, ShipState((0.0, 0.0, 0.0)), TARGET, 0.0, 0.0, 0.0)
+    assert exc.value.field == "mast"
 
 
 def test_track_at_integer_times_keeps_the_fractional_depth():
@@ -606,3 +609,23 @@ def test_single_sample_fast_path_returns_python_floats_and_refuses_zero_range():
     assert type(sol.alpha) is float and type(sol.pointing_error) is float and type(sol.range) is float
     with pytest.raises(ValueError, match=r"^target: at the platform centre \(distance 0 m"):
         solve(Mast(0.0, 0.0, 0.0), ShipState((0.0, 0.0, 0.0)), (0.0, 0.0, 0.0))
+
+
+@pytest.mark.parametrize("scale", [1 / 26, 100.0])
+@pytest.mark.parametrize("batch", [False, True])
+def test_line_of_sight_is_the_unit_vector_to_the_target_near_and_far(scale, batch):
+    """With S = H = 0 the true platform centre is h whatever the attitude: the line of
+    sight is (A - h) / |A - h|, here along (3, 4, -12) / 13, at 0.5 m (under the 1 m a
+    zero-length guard could confuse with a length) and at 1300 m."""
+    h, d = (10.0, -5.0, 2.0), np.array([3.0, 4.0, -12.0]) * scale
+    target = tuple(float(v) for v in np.add(h, d))
+    ship = ShipState(h, 0.7, 0.1, -0.05, 0.2)
+    if batch:
+        ship = ShipState(np.array([h, h]), np.full(2, 0.7), np.full(2, 0.1), np.full(2, -0.05),
+                         np.full(2, 0.2))
+        target = np.array([target, target])
+    sol = solve(Mast(0.0, 0.0, 0.0), ship, target)
+    np.testing.assert_allclose(np.asarray(sol.range), 13.0 * scale, rtol=1e-12)
+    np.testing.assert_allclose(np.reshape(sol.line_of_sight, (-1, 3)),
+                               np.broadcast_to(np.array([3.0, 4.0, -12.0]) / 13.0, (2 if batch else 1, 3)),
+                               rtol=1e-12, atol=1e-15)

@@ -150,6 +150,13 @@ def test_bias_and_heading_error():
     res = simulate(LEVEL, ShipTrack(), HarmonicMotion(), ABEAM, 1.0, 10.0,
                    sensor=Sensor(heading_error=0.003))
     np.testing.assert_allclose(res.pointing_error, 0.003, rtol=1e-9)
+    # the bias is added: sensed = true + bias, per axis, under motion
+    motion = HarmonicMotion(roll=Harmonic(0.1, 7.0), pitch=Harmonic(0.05, 5.0), yaw=Harmonic(0.02, 9.0))
+    bias = (0.002, -0.001, 0.0005)
+    res = simulate(LEVEL, ShipTrack(), motion, ABEAM, 2.0, 10.0, sensor=Sensor(bias=bias))
+    for i, (amp, period) in enumerate(((0.1, 7.0), (0.05, 5.0), (0.02, 9.0))):
+        np.testing.assert_allclose(res.sensed[:, i], amp * np.sin(2 * np.pi * res.t / period) + bias[i],
+                                   rtol=1e-12, atol=1e-15)
 
 
 def test_update_rate_holds_each_measurement():
@@ -403,6 +410,11 @@ def test_sample_index_looks_up_the_nearest_sample():
     assert res.sample_index(0.0) == 0 and res.sample_index(0.34) == 3 and res.sample_index(0.36) == 4
     assert res.sample_index(-5.0) == 0 and res.sample_index(99.0) == 9
     np.testing.assert_array_equal(res.sample_index(np.array([0.05, 0.51, 0.89])), [0, 5, 9])
+    assert type(res.sample_index(0.34)) is int  # a scalar time gives a Python int (web/model.py)
+    two = simulate(LEVEL, ShipTrack(), HarmonicMotion(), AHEAD, 0.2, 10.0)  # t = 0, 0.1 s
+    assert [two.sample_index(t) for t in (-1.0, 0.04, 0.06, 0.1, 5.0)] == [0, 0, 1, 1, 1]
+    one = simulate(LEVEL, ShipTrack(), HarmonicMotion(), AHEAD, 0.1, 10.0)  # t = 0 alone
+    assert one.sample_index(3.0) == 0 and type(one.sample_index(3.0)) is int
 
 
 def test_recorded_motion_with_latency_and_servo_holds_the_first_sample():
