@@ -251,7 +251,6 @@ class _Discretised:
 
     def __init__(self, servo: Servo, dt: float) -> None:
         ax = servo.axes
-        self.dt = dt
         fn = ax["wn"] / (2 * math.pi)
         self.msub = np.clip(np.ceil(dt * fn / SUBSTEP_CYCLES), 1, MAX_SUBSTEPS).astype(np.int64)
         rows = [[transition(ax["wn"][j], ax["zeta"][j], ax["kf"][j], h) for j in range(3)]
