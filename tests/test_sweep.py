@@ -403,3 +403,34 @@ def test_progress_off_a_terminal_prints_every_few_seconds_and_at_the_close(monke
     assert lines[1] == ("sweep [" + "#" * 6 + "." * 18 + "] 100/400 runs (25%), 0.03 runs/s, "
                         "3:00:00 left, 1:00:00 elapsed"), lines[1]
     assert lines[2].startswith("sweep [" + "#" * 6 + "." * 18 + "] 101/400 runs (25%)"), lines[2]
+
+
+def test_a_worker_of_another_version_refuses_its_runs():
+    """A task carries the client's version; a worker with another one raises (its rows could
+    differ), naming both versions and the remedy, before running anything."""
+    ran = []
+    with pytest.raises(engine.VersionMismatch) as err:
+        engine._run_block(ran.append, {}, [(0, {})], "0.0.0-other")
+    assert str(err.value) == (f"a worker has tacan-platform {core.__version__}, the client 0.0.0-other; "
+                              "install the same version on every worker")
+    assert ran == []
+
+
+def test_a_task_runs_each_combination_on_a_copy_of_the_base():
+    """One dask task, called directly: each run sees the base with its grid values set at
+    their dotted paths (objects created where missing), and the base itself is untouched."""
+    base = {"scenario": "frigate-ss5", "mast": {"height_m": 20, "offset_m": 5}}
+    items = [(4, {"mast.height_m": 30.5}), (5, {"track.heading_deg": 45, "motion.seed": 2})]
+    rows = engine._run_block(lambda req: {"request": req}, base, items, core.__version__)
+    assert rows == [
+        (4, {"request": {"scenario": "frigate-ss5", "mast": {"height_m": 30.5, "offset_m": 5}}}),
+        (5, {"request": {"scenario": "frigate-ss5", "mast": {"height_m": 20, "offset_m": 5},
+                         "track": {"heading_deg": 45}, "motion": {"seed": 2}}}),
+    ]
+    assert base == {"scenario": "frigate-ss5", "mast": {"height_m": 20, "offset_m": 5}}
+
+
+def test_flatten_joins_nested_keys_with_dots():
+    assert engine.flatten({"max_deg": 1.5, "peak": {"alpha": 1, "gamma": {"x": 2, "y": None}}, "n": 3}) == \
+        {"max_deg": 1.5, "peak.alpha": 1, "peak.gamma.x": 2, "peak.gamma.y": None, "n": 3}
+    assert engine.flatten({"a": {}}) == {} and engine.flatten({"a": {"b": 1}}, "pre.") == {"pre.a.b": 1}
