@@ -83,6 +83,28 @@ def _matrix_oracle(mast, ship, target, angles):
     return err, twist, rng, bore, unit, f_true
 
 
+def test_realise_takes_integer_inputs_as_floats():
+    """Positions, angles and targets given as integers are the same numbers as floats
+    (the compiled kernel takes float64 alone): checked against the matrix products."""
+    from tacan_core.realisation import realise
+
+    ship = ShipState(np.array([[10, -20, 3], [0, 5, -1], [7, 7, 0]]), np.array([0, 1, -2]),
+                     np.array([0, 0, 1]), np.zeros(3, dtype=int), np.array([1, 0, 0]))
+    target = np.array([[2000, 300, -400], [-1500, 800, -50], [100, -3000, -900]])
+    angles = np.array([[0, 0, 0], [1, 0, -1], [-2, 1, 0]])
+    got = realise(MAST, ship, target, angles)
+    float_ship = ShipState(*(np.asarray(getattr(ship, a), float)
+                             for a in ("position", "heading", "roll", "pitch", "yaw")))
+    err, twist, rng, bore, unit, f_true = _matrix_oracle(MAST, float_ship, target.astype(float),
+                                                         angles.astype(float))
+    np.testing.assert_allclose(got.pointing_error, err, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(got.twist_error, twist, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(got.range, rng, rtol=1e-12)
+    np.testing.assert_allclose(got.boresight, bore, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(got.line_of_sight, unit, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(got.true_platform_centre, f_true, rtol=1e-12)
+
+
 def test_realise_matches_matrix_products_and_swing_twist():
     from tacan_core.realisation import realise
 

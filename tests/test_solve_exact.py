@@ -217,3 +217,24 @@ def test_angles_only_path_equals_solve():
         for got, want in zip(gimbal_angles_only(MAST, ship_, target_, **kw),
                              (sol.alpha, sol.gamma, sol.beta)):
             np.testing.assert_array_equal(got, want)
+
+
+def test_command_with_its_defaults_is_the_exact_lever_arm_command():
+    """``solver.command`` with no options: the exact model with lever-arm compensation,
+    against the scipy formulation, as arrays even for one sample."""
+    from tacan_core.solver import command
+    rng = np.random.default_rng(8)
+    n = 20
+    ship = ShipState(rng.normal(size=(n, 3)) * 100, rng.uniform(-3, 3, n),
+                     rng.normal(size=n) * 0.3, rng.normal(size=n) * 0.1, rng.normal(size=n) * 0.1)
+    target = rng.normal(size=(n, 3)) * 2000 + [0.0, 0.0, -500.0]
+    c = command(MAST, ship, target)
+    for i in range(n):
+        one = ShipState(ship.position[i], ship.heading[i], ship.roll[i], ship.pitch[i], ship.yaw[i])
+        az, el, alpha, gamma, beta, f = scipy_reference(MAST, one, target[i])
+        np.testing.assert_allclose(c.platform_centre[i], f, rtol=1e-12, atol=1e-9)
+        for got, want in ((c.azimuth[i], az), (c.elevation[i], el), (c.alpha[i], alpha),
+                          (c.gamma[i], gamma), (c.beta[i], beta)):
+            assert abs(frames.wrap_angle(got - want)) < 1e-9
+    single = command(MAST, ShipState((0.0, 0.0, 0.0), 0.3), (1000.0, 400.0, -300.0))
+    assert isinstance(single.alpha, np.ndarray) and single.alpha.shape == ()
