@@ -369,3 +369,20 @@ def test_a_result_without_achieved_angles_is_viewed_through_its_solution():
     assert np.max(np.abs(lagged.bearing_error)) > D(0.2)
     np.testing.assert_allclose(ideal.bearing_error, 0.0, atol=1e-12)
     np.testing.assert_allclose(ideal.elevation_error, 0.0, atol=1e-12)
+
+
+def test_single_precision_inputs_are_computed_in_double():
+    """float32 angles and directions give the float64 answer for the same (rounded) values:
+    the view is computed in double, not in the inputs' precision."""
+    ship = _rolling_ship(20)
+    sol = core.solve(MAST, ship, _target(D(30.0), D(10.0)))
+    f32 = [np.asarray(x, dtype=np.float32) for x in (sol.alpha, sol.gamma, sol.beta, sol.azimuth, sol.elevation)]
+    f64 = [x.astype(np.float64) for x in f32]
+    got = core.aircraft_view(*f32[:3], ship, sol.line_of_sight, *f32[3:])
+    want = core.aircraft_view(*f64[:3], ship, sol.line_of_sight, *f64[3:])
+    for name in ("antenna_azimuth", "antenna_elevation", "bearing", "elevation"):
+        np.testing.assert_allclose(getattr(got, name), getattr(want, name), rtol=1e-13, atol=1e-15)
+    v = np.asarray(sol.line_of_sight, dtype=np.float32)
+    for g, w in zip(core.aircraft.bearing_elevation(v), core.aircraft.bearing_elevation(v.astype(np.float64))):
+        assert g.dtype == np.float64
+        np.testing.assert_allclose(g, w, rtol=1e-13, atol=1e-15)
