@@ -50,7 +50,12 @@ def test_exact_matches_scipy_formulation(mast, h, heading, roll, pitch, yaw, tar
     assume(far_enough(mast, h, target))
     ship = ShipState(position=h, heading=heading, roll=roll, pitch=pitch, yaw=yaw)
     sol = solve(mast, ship, target)
-    assume(sol.range > 1.0 and not sol.flags.zenith and abs(math.cos(sol.gamma)) > 1e-3)
+    # Angles are compared one by one, so the line of sight must not be near the vertical
+    # (the azimuth of a line 3e-7 rad off the nadir is ill-conditioned: a 1e-16 change in
+    # a component moves it by 1e-8; hypothesis found such a target 1 m below the mast).
+    # Near-vertical lines are covered by the direction-based round trip below.
+    assume(sol.range > 1.0 and not sol.flags.zenith and abs(math.cos(sol.gamma)) > 1e-3
+           and abs(math.cos(sol.elevation)) > 1e-4)
     az, el, alpha, gamma, beta, f = scipy_reference(mast, ship, target)
     np.testing.assert_allclose(sol.platform_centre, f, atol=1e-9)
     for got, want in ((sol.azimuth, az), (sol.elevation, el), (sol.alpha, alpha),
