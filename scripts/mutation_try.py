@@ -65,6 +65,35 @@ def _indent(text: str, indent: str) -> str:
     return "".join(indent + line if line.strip() else line for line in text.splitlines(keepends=True))
 
 
+def _by_stripped_lines(text: str, old: str, new: str) -> str | None:
+    """Replace ``old`` by ``new`` matching lines without their indentation (``mutmut show``
+    dedents a method's ``def`` line but not its docstring), each changed line keeping the
+    indentation of the file's line it replaces; None unless ``old`` matches exactly once."""
+    lines = text.splitlines(keepends=True)
+    want = [line.strip() for line in old.splitlines()]
+    hits = [i for i in range(len(lines) - len(want) + 1)
+            if all(lines[i + k].strip() == w for k, w in enumerate(want))]
+    if len(hits) != 1:
+        return None
+    i = hits[0]
+    indent = [line[:len(line) - len(line.lstrip())] for line in lines[i:i + len(want)]]
+    old_lines, new_lines = old.splitlines(), new.splitlines()
+    # pair the lines of the hunk: a common prefix and suffix are context, the middle changes
+    pre = 0
+    while pre < min(len(old_lines), len(new_lines)) and old_lines[pre] == new_lines[pre]:
+        pre += 1
+    post = 0
+    while (post < min(len(old_lines), len(new_lines)) - pre
+           and old_lines[-1 - post] == new_lines[-1 - post]):
+        post += 1
+    middle = new_lines[pre:len(new_lines) - post]
+    base = indent[pre] if pre < len(indent) else (indent[-1] if indent else "")
+    shift = len(old_lines[pre]) - len(old_lines[pre].lstrip()) if pre < len(old_lines) else 0
+    replaced = [base + m[shift:] if m[:shift].strip() == "" else base + m.lstrip() for m in middle]
+    out = lines[:i + pre] + [r + "\n" for r in replaced] + lines[i + len(want) - post:]
+    return "".join(out)
+
+
 def try_mutant(name: str, pytest_args: list[str]) -> str:
     path, hunks = _hunks(_mutmut("show", name))
     if not path or not hunks:
@@ -79,7 +108,9 @@ def try_mutant(name: str, pytest_args: list[str]) -> str:
                 mutated = mutated.replace(o, n)
                 break
         else:
-            return "stale"
+            mutated = _by_stripped_lines(mutated, old, new)
+            if mutated is None:
+                return "stale"
     args = pytest_args or sorted(_mutmut("tests-for-mutant", name).split())
     if not args:
         return "no tests"

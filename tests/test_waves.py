@@ -600,3 +600,34 @@ def test_a_flat_track_refuses_a_geodetic_target_and_sight_names_t():
     with pytest.raises(InputError) as err:
         sight(track, core.Target((1000.0, 0.0, -100.0)), [0.0, float("nan")], np.zeros((2, 3)))
     assert err.value.field == "t"
+
+
+def test_band_of_a_pierson_moskowitz_spectrum_is_its_closed_form():
+    """S_PM's energy below ω is exp(−5/4 (ωp/ω)⁴) of the whole (∫ A ω⁻⁵ e^{−Bω⁻⁴} dω =
+    A/(4B) e^{−Bω⁻⁴}), so the band holding all but ``lost`` (half each side) is
+    ω = ωp (5/4 / −ln F)^¼ at F = lost/2 and 1 − lost/2; by default lost = 1e-3."""
+    spec = waves.pierson_moskowitz(3.0, 9.0)
+    wp = 2 * math.pi / 9.0
+
+    def edge(fraction):
+        return wp * (1.25 / -math.log(fraction)) ** 0.25
+
+    for lost, band in ((1e-3, spec.band()), (1e-2, spec.band(1e-2))):
+        np.testing.assert_allclose(band, (edge(lost / 2), edge(1 - lost / 2)), rtol=2e-3)
+    # a sea with no energy the grid can hold (Hs² underflows): the band falls back to 0.5 to 5 ωp
+    assert waves.pierson_moskowitz(1e-200, 9.0).band() == (0.5 * wp, 5.0 * wp)
+
+
+def test_recorded_motion_messages_name_the_row_and_the_margin(tmp_path):
+    p = tmp_path / "bad.csv"
+    p.write_text("t_s,roll_deg,pitch_deg,yaw_deg\n0,1,2,3\n1,1,x,3\n")
+    with pytest.raises(InputError) as err:
+        waves.RecordedMotion.from_csv(p)
+    assert err.value.reason == f"row 3 of {p}: 'x' is not a number"   # line 3 of the file
+    missing = tmp_path / "nowhere.csv"
+    with pytest.raises(InputError) as err:
+        waves.RecordedMotion.from_csv(missing)
+    assert err.value.reason == f"cannot read {missing}: No such file or directory"
+    with pytest.raises(InputError) as err:
+        waves.RecordedMotion([0.0, 1.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], margin=-0.5)
+    assert (err.value.field, err.value.reason) == ("margin", "must be >= 0, got -0.5")
