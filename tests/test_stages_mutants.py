@@ -289,3 +289,4 @@ def test_sensor_settings_are_stored_as_python_floats():
     assert (s.latency, s.heading_error, s.update_rate) == (0.01, 0.002, 50.0)
     assert all(type(v) is float for v in (s.latency, s.heading_error, s.update_rate))
     assert all(type(v) is float for v in (*s.noise, *s.bias))
+

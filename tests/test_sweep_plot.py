@@ -604,7 +604,8 @@ def test_plot_sweep_kind_select_reduce_limit_and_mirror(tmp_path, drawn, no_png)
     np.testing.assert_array_equal(_z(hm.axes[0].collections[0], (2, 2)), np.full((2, 2), 90.0))
     assert hm.axes[0].get_title() == ("sweep 'synthetic': peak_rate_deg_s.gamma [deg/s]\n"
                                       "motion.wave_heading_deg=90; min over 2 motion.seed")
-    assert not hm.axes[0].patches
+    assert not hm.axes[0].patches                                   # 90 is not above 95 ...
+    assert _colorbar_label(hm) == "peak_rate_deg_s.gamma [deg/s]\nhatched: > limit 95"  # ... but the limit is drawn
     assert drawn["polar"] == [fig]  # kind="heatmap" draws no polar
     assert _error(sp.plot_sweep, out, reduce="median") == "reduce must be mean, max or min, got 'median'"
     assert _error(sp.plot_sweep, out, kind="heat") == "kind must be polar, heatmap or both, got 'heat'"

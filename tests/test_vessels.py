@@ -337,3 +337,15 @@ def test_a_fresh_load_of_a_bundled_table_keeps_its_particulars(name, monkeypatch
         assert v.particulars["gm_m"] == pytest.approx(float(main.GM_T), rel=1e-15)
     else:
         assert v.particulars["length_m"] == pytest.approx(175.0, rel=1e-6)
+
+
+@pytest.mark.parametrize("speed", [0.0, 8.0])
+def test_parametric_heave_follows_an_infinitely_long_wave(speed):
+    """ω → 0: the wave is a slow rise of the whole surface and the ship rises with it:
+    heave RAO −1 (z down), no pitch or roll; continuous from ω = 1e-4 rad/s."""
+    v = ParametricVessel("x", "", 120.0, 14.0, 4.5, 0.6, 1.3, 0.1)
+    heading = np.array([0.0, 0.7, math.pi / 2, 2.5, math.pi])
+    at0 = v.rao(np.zeros(5), heading, speed)
+    np.testing.assert_allclose(at0[2], -1.0, rtol=1e-15)
+    np.testing.assert_allclose(np.abs(at0[3:5]), 0.0, atol=1e-15)
+    np.testing.assert_allclose(v.rao(np.full(5, 1e-4), heading, speed)[2], -1.0, rtol=1e-5)
