@@ -328,6 +328,8 @@ def test_bad_track_input_names_the_field(kwargs, field):
     (lambda: Orbit(0.0, float("nan"), 1e3, 100.0, 100.0), "target.longitude"),
     (lambda: Orbit(0.0, 0.0, 1e3, 100.0, 0.0), "target.speed"),
     (lambda: Orbit(0.0, 0.0, 1e3, 100.0, -50.0), "target.speed"),
+    (lambda: Approach(0.0, 1e4, 0.05, 0.0), "target.speed"),
+    (lambda: Approach(0.0, 1e4, 0.05, -50.0), "target.speed"),
     (lambda: StraightLeg(D(89.5), 0.0, 0.0), "target.latitude"),
     (lambda: StraightLeg(D(-89.5), 0.0, 0.0), "target.latitude"),
     (lambda: StraightLeg(0.0, 0.0, 0.0, course=float("nan")), "target.course"),
@@ -370,7 +372,9 @@ def test_path_settings_are_stored_as_floats():
     """Integers (as JSON gives them) and 0-d arrays come back as plain floats."""
     orbit = Orbit(np.array(1.0), 0, 1000, 100, np.array(50.0))
     approach = Approach(0, 10_000, 0.05, 50)
-    for value in dataclasses.astuple(orbit)[:5] + dataclasses.astuple(approach):
+    track = GeodeticTrack(0, 0, 10, 0, 5)
+    for value in (dataclasses.astuple(orbit)[:5] + dataclasses.astuple(approach)
+                  + dataclasses.astuple(track)[:5]):
         assert type(value) is float
     assert orbit.latitude == 1.0 and orbit.speed == 50.0 and approach.start_range == 10_000.0
 
@@ -515,3 +519,27 @@ def test_sight_azimuth_is_the_true_bearing_in_0_to_360_degrees():
     az, _, _ = pm.geodetic2aer(*target, *ship, deg=False)
     assert np.all((s.azimuth >= 0.0) & (s.azimuth < 2 * math.pi))
     np.testing.assert_allclose(s.azimuth, az, rtol=1e-12)
+
+
+def test_heights_and_latitudes_out_of_bounds_give_the_bounds_and_the_samples():
+    """Per-sample checks: the reason gives the bounds with their unit and the first bad
+    value; the indices are the bad samples."""
+    with pytest.raises(core.InputError) as err:
+        geodesy.check_height("h", np.array([0.0, 2e5, -2e4]))
+    assert err.value.reason == "must be within [-11000, 100000] m, got 200000"
+    assert err.value.indices == (1, 2)
+    with pytest.raises(core.InputError) as err:
+        WaypointTrack([(0.0, 0.0), (0.01, 0.0), (D(89.5), 0.0)], 5.0)
+    assert err.value.field == "track.waypoints" and err.value.indices == (2,)
+    assert err.value.reason == "must be within [-89, 89] deg, got 89.5"
+
+
+def test_place_needs_exactly_one_target_and_the_flat_model_has_no_refraction():
+    for kwargs in ({}, dict(target=(0.0, 0.0, 0.0), target_ned=np.zeros(3))):
+        with pytest.raises(core.InputError) as err:
+            geodesy.place((0.0, 0.0, 0.0), field="aircraft", **kwargs)
+        assert err.value.field == "aircraft"
+        assert err.value.reason == "give either a geodetic target or target_ned"
+    p = geodesy.place((0.0, 0.0, 0.0), (0.001, 0.0, 100.0), earth="flat")
+    assert p.earth == "flat" and p.refraction == "none"
+    np.testing.assert_array_equal(p.refraction_angle, 0.0)

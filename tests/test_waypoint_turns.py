@@ -214,3 +214,12 @@ def test_a_near_reversal_too_wide_to_compute_is_refused_without_a_numpy_warning(
         with pytest.raises(core.InputError) as err:
             WaypointTrack(wps, 1e300, turn_rate=1e-8)
     assert err.value.field == "track.turn_rate" and err.value.indices == (1,)
+
+
+def test_a_reversal_after_a_good_turn_is_named_by_its_waypoint():
+    """A 90° turn at waypoint 1, then back along the leg at waypoint 2: refused at 2."""
+    wps = np.radians([[56.0, 3.0], [56.1, 3.0], [56.1, 3.2], [56.1, 3.0]])
+    with pytest.raises(core.InputError) as err:
+        WaypointTrack(wps, 10.0, turn_rate=D(1.0))
+    assert err.value.field == "track.turn_rate" and err.value.indices == (2,)
+    assert err.value.reason.endswith("at waypoint 2 cannot be flown by (a reversal)")
