@@ -2,7 +2,7 @@
 change in the working tree, run pytest, put the file back.
 
 Usage:
-    python scripts/mutation_try.py NAME [NAME ...] [-- PYTEST_ARGS ...]
+    python scripts/mutation_try.py [--record] NAME [NAME ...] [-- PYTEST_ARGS ...]
 
     python scripts/mutation_try.py tacan_core.metrics.x_inhibit__mutmut_3 -- tests/test_stages_mutants.py -k inhibit
 
@@ -12,7 +12,10 @@ the checkout whose ``mutants/`` holds the mutmut run, so that a second worktree 
 new tests against the mutants of the first without generating its own. Without pytest
 arguments the tests mutmut recorded for the mutant's function are run
 (``mutmut tests-for-mutant``). Prints ``killed`` or ``SURVIVED`` per mutant and exits 1
-if any survived. The file is restored even when pytest is interrupted.
+if any survived. The file is restored even when pytest is interrupted. ``--record``
+adds each verdict to mutants/fresh-results.json, which scripts/mutation_summary.py counts
+(a mutant killed there counts as killed): for mutants that mutmut's forked runs cannot
+execute (the numba kernel, a dask cluster) or whose killing test mutmut's map misses.
 
 What it cannot do: a mutant whose change does not apply to the file as it is now (the
 code moved since the mutmut run) is reported as ``stale`` and not run.
@@ -125,12 +128,21 @@ def try_mutant(name: str, pytest_args: list[str]) -> str:
 
 
 def main(argv: list[str]) -> int:
+    record = argv[:1] == ["--record"]
+    argv = argv[1:] if record else argv
     names, pytest_args = (argv[:argv.index("--")], argv[argv.index("--") + 1:]) if "--" in argv else (argv, [])
     survived = False
     for name in names:
         verdict = try_mutant(name, pytest_args)
         survived |= verdict != "killed"
         print(f"{verdict:9} {name}", flush=True)
+        if record and verdict in ("killed", "SURVIVED"):
+            import json
+
+            path = ROOT / "mutants" / "fresh-results.json"
+            done = json.loads(path.read_text()) if path.exists() else {}
+            done[name] = 1 if verdict == "killed" else 0
+            path.write_text(json.dumps(done, indent=0, sort_keys=True))
     return 1 if survived else 0
 
 

@@ -257,3 +257,20 @@ def test_scenario_parameters_pasted_into_simulate_give_the_preset():
     a = run(params).json()
     b = run({"scenario": "frigate-ss5", "duration_s": 2}).json()
     assert a["columns"] == b["columns"] and a["summary"] == b["summary"]
+
+
+def test_without_translation_compensation_the_bearing_is_decoded_at_the_start_heading():
+    """``compensation.translation: false`` reaches the aircraft's view: the command was
+    computed for the start heading, so that is the heading it is decoded with
+    (tacan_core.observe with translation=False, called here directly). On this turning
+    ship the true heading gives a bearing error about the heading turned since."""
+    from server import convert
+
+    out = run(FULL).json()
+    inputs = convert.simulation_inputs(convert.resolve_parameters(schemas.SimulateRequest.model_validate(FULL)))
+    res = core.simulate(**inputs)
+    _, stale = core.observe(inputs["track"], inputs["target"], res, translation=False)
+    _, true_k = core.observe(inputs["track"], inputs["target"], res, translation=True)
+    np.testing.assert_allclose(out["columns"]["bearing_error_deg"], np.degrees(stale.bearing_error),
+                               rtol=1e-12, atol=1e-12)
+    assert np.max(np.abs(np.degrees(stale.bearing_error - true_k.bearing_error))) > 1.0   # 0.5°/s for 4 s

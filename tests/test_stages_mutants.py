@@ -290,3 +290,4 @@ def test_sensor_settings_are_stored_as_python_floats():
     assert all(type(v) is float for v in (s.latency, s.heading_error, s.update_rate))
     assert all(type(v) is float for v in (*s.noise, *s.bias))
 
+
