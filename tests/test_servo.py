@@ -159,6 +159,24 @@ def test_bias_and_heading_error():
                                    rtol=1e-12, atol=1e-15)
 
 
+def test_sensed_attitude_is_true_plus_bias_plus_the_seeded_noise():
+    """The sensing stage alone, without latency or update rate: sensed = true + bias + σ n,
+    n the seed's standard normal stream drawn (N, 3) in sample order (numpy's generator)."""
+    from tacan_core import ShipState, sensing
+
+    n = 50
+    t = np.arange(n) / 10.0
+    roll, pitch = 0.1 * np.sin(t), 0.05 * np.cos(t)
+    ship = ShipState(np.zeros((n, 3)), np.full(n, 0.3), roll, pitch, np.zeros(n))
+    sensor = Sensor(noise=(1e-3, 2e-3, 3e-3), bias=(4e-3, -5e-3, 6e-3), seed=11)
+    got = sensing.sense(sensor, None, t, np.arange(n), ship, sensor.start())
+    draws = np.random.default_rng(11).standard_normal((n, 3)) * [1e-3, 2e-3, 3e-3]
+    for i, true in enumerate((roll, pitch, np.zeros(n))):
+        np.testing.assert_allclose((got.roll, got.pitch, got.yaw)[i], true + sensor.bias[i] + draws[:, i],
+                                   rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(got.heading, 0.3, rtol=1e-15)
+
+
 def test_update_rate_holds_each_measurement():
     motion = HarmonicMotion(roll=Harmonic(0.2, 5.3))
     res = simulate(LEVEL, ShipTrack(), motion, ABEAM, 3.0, 100.0,
