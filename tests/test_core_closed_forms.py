@@ -350,6 +350,10 @@ def test_translation_off_holds_the_command_so_the_rates_are_zero():
     held = simulate(*args, translation=False)
     assert max(held.summary.peak_rate.values()) == 0.0
     np.testing.assert_allclose(held.solution.pointing_error, np.arctan2(10.0 * held.t, 1000.0), rtol=1e-12, atol=1e-15)
+    # the same through the sensor stage (an ideal sensor): the command is still held
+    sensed = simulate(*args, translation=False, sensor=core.Sensor())
+    np.testing.assert_allclose(sensed.commanded[:, 0], math.pi / 2, rtol=1e-12)  # east of the start
+    np.testing.assert_allclose(sensed.pointing_error, np.arctan2(10.0 * sensed.t, 1000.0), rtol=1e-12, atol=1e-15)
     live = simulate(*args)
     t = live.t
     np.testing.assert_allclose(live.gimbal_rate[:, 0], 1e4 / (100 * t ** 2 + 1e6), rtol=1e-6)

@@ -177,6 +177,19 @@ def test_sensed_attitude_is_true_plus_bias_plus_the_seeded_noise():
     np.testing.assert_allclose(got.heading, 0.3, rtol=1e-15)
 
 
+def test_a_rate_limited_servo_flags_its_samples_in_the_series():
+    """Roll 0.2 rad over 4 s asks the γ axis for up to 0.2·2π/4 = 0.31 rad/s; a servo
+    limited to 0.1 rad/s never exceeds it, and the series flags the samples where it holds it."""
+    motion = HarmonicMotion(roll=Harmonic(0.2, 4.0))
+    res = simulate(LEVEL, ShipTrack(), motion, AHEAD, 8.0, 50.0,
+                   servo=Servo(natural_frequency=5.0, rate_limit=0.1))
+    flags = res.rate_limited
+    assert flags.shape == (res.t.size, 3) and flags[:, 1].mean() > 0.2
+    speed = np.abs(np.diff(res.achieved[:, 1])) * 50.0        # mean rate over each interval
+    assert speed.max() == pytest.approx(0.1, rel=1e-6) and np.all(speed <= 0.1 * (1 + 1e-9))
+    assert speed[flags[1:, 1]].mean() > 0.09 and not flags[:, 0].any()
+
+
 def test_update_rate_holds_each_measurement():
     motion = HarmonicMotion(roll=Harmonic(0.2, 5.3))
     res = simulate(LEVEL, ShipTrack(), motion, ABEAM, 3.0, 100.0,
