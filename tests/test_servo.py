@@ -190,6 +190,15 @@ def test_a_rate_limited_servo_flags_its_samples_in_the_series():
     assert speed[flags[1:, 1]].mean() > 0.09 and not flags[:, 0].any()
 
 
+def test_a_servo_started_from_integer_commands_carries_float_commands():
+    """The state ``start`` gives is carried and written in place by the loop: integer
+    commands at the start must not make it an integer state (1.5 rad kept, not 1)."""
+    state = servo_stage.start(Servo(natural_frequency=5.0), np.array([0, 0, 0]), np.array([1, 0, 0]), 0.01)
+    np.testing.assert_array_equal(state.raw_command, [1.0, 0.0, 0.0])
+    servo_stage.run(Servo(natural_frequency=5.0), np.array([[1.5, 0.25, -0.5]]), 0.01, state)
+    np.testing.assert_array_equal(state.raw_command, [1.5, 0.25, -0.5])
+
+
 def test_update_rate_holds_each_measurement():
     motion = HarmonicMotion(roll=Harmonic(0.2, 5.3))
     res = simulate(LEVEL, ShipTrack(), motion, ABEAM, 3.0, 100.0,
