@@ -159,6 +159,46 @@ def test_bias_and_heading_error():
                                    rtol=1e-12, atol=1e-15)
 
 
+def test_sensed_attitude_is_true_plus_bias_plus_the_seeded_noise():
+    """The sensing stage alone, without latency or update rate: sensed = true + bias + σ n,
+    n the seed's standard normal stream drawn (N, 3) in sample order (numpy's generator)."""
+    from tacan_core import ShipState, sensing
+
+    n = 50
+    t = np.arange(n) / 10.0
+    roll, pitch = 0.1 * np.sin(t), 0.05 * np.cos(t)
+    ship = ShipState(np.zeros((n, 3)), np.full(n, 0.3), roll, pitch, np.zeros(n))
+    sensor = Sensor(noise=(1e-3, 2e-3, 3e-3), bias=(4e-3, -5e-3, 6e-3), seed=11)
+    got = sensing.sense(sensor, None, t, np.arange(n), ship, sensor.start())
+    draws = np.random.default_rng(11).standard_normal((n, 3)) * [1e-3, 2e-3, 3e-3]
+    for i, true in enumerate((roll, pitch, np.zeros(n))):
+        np.testing.assert_allclose((got.roll, got.pitch, got.yaw)[i], true + sensor.bias[i] + draws[:, i],
+                                   rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(got.heading, 0.3, rtol=1e-15)
+
+
+def test_a_rate_limited_servo_flags_its_samples_in_the_series():
+    """Roll 0.2 rad over 4 s asks the γ axis for up to 0.2·2π/4 = 0.31 rad/s; a servo
+    limited to 0.1 rad/s never exceeds it, and the series flags the samples where it holds it."""
+    motion = HarmonicMotion(roll=Harmonic(0.2, 4.0))
+    res = simulate(LEVEL, ShipTrack(), motion, AHEAD, 8.0, 50.0,
+                   servo=Servo(natural_frequency=5.0, rate_limit=0.1))
+    flags = res.rate_limited
+    assert flags.shape == (res.t.size, 3) and flags[:, 1].mean() > 0.2
+    speed = np.abs(np.diff(res.achieved[:, 1])) * 50.0        # mean rate over each interval
+    assert speed.max() == pytest.approx(0.1, rel=1e-6) and np.all(speed <= 0.1 * (1 + 1e-9))
+    assert speed[flags[1:, 1]].mean() > 0.09 and not flags[:, 0].any()
+
+
+def test_a_servo_started_from_integer_commands_carries_float_commands():
+    """The state ``start`` gives is carried and written in place by the loop: integer
+    commands at the start must not make it an integer state (1.5 rad kept, not 1)."""
+    state = servo_stage.start(Servo(natural_frequency=5.0), np.array([0, 0, 0]), np.array([1, 0, 0]), 0.01)
+    np.testing.assert_array_equal(state.raw_command, [1.0, 0.0, 0.0])
+    servo_stage.run(Servo(natural_frequency=5.0), np.array([[1.5, 0.25, -0.5]]), 0.01, state)
+    np.testing.assert_array_equal(state.raw_command, [1.5, 0.25, -0.5])
+
+
 def test_update_rate_holds_each_measurement():
     motion = HarmonicMotion(roll=Harmonic(0.2, 5.3))
     res = simulate(LEVEL, ShipTrack(), motion, ABEAM, 3.0, 100.0,
