@@ -4,8 +4,9 @@ sample plan that scripts/mutation_summary.py extrapolates from (mutants/sample-p
 Usage: python scripts/mutation_sample.py MODULE N      (e.g. tacan_core.waves 80)
        python scripts/mutation_sample.py --every FRACTION MIN
        python scripts/mutation_sample.py --validation N
-           a simple random sample of N mutants of the whole scope that are not in the
-           sample plan (random.Random(2026)), recorded in mutants/validation-plan.json: run
+           a simple random sample of N mutants of the whole scope that are in neither the
+           sample plan nor an earlier validation sample (random.Random(2025 + k)), recorded
+           in mutants/validation-plan-<k>.json: run
            after tests were written against the first sample's survivors, it measures the
            suite on mutants that no test was written for (the summary's last lines)
            every module of the scope: a fraction of its untested mutants, at least MIN
@@ -53,16 +54,19 @@ def main() -> int:
 
 
 def validation(n: int) -> list[str]:
-    """The recorded validation sample, or a new one of ``n`` names outside the sample plan."""
-    path = ROOT / "mutants" / "validation-plan.json"
-    if path.exists():
-        return json.loads(path.read_text())["names"]
-    plan = set(json.loads(PLAN.read_text()).get("names", ())) if PLAN.exists() else set()
+    """A new validation sample of ``n`` names outside the sample plan and the earlier
+    validation samples: mutants/validation-plan-<k>.json, ``random.Random(2025 + k)``."""
+    plans = sorted((ROOT / "mutants").glob("validation-plan-*.json"))
+    taken = set(json.loads(PLAN.read_text()).get("names", ())) if PLAN.exists() else set()
+    for p in plans:
+        taken |= set(json.loads(p.read_text())["names"])
     everything = []
     for meta in sorted((ROOT / "mutants").glob("**/*.py.meta")):
         everything += json.loads(meta.read_text())["exit_code_by_key"]
-    pool = sorted(set(everything) - plan)
-    chosen = sorted(random.Random(2026).sample(pool, min(n, len(pool))))
+    pool = sorted(set(everything) - taken)
+    k = len(plans) + 1
+    chosen = sorted(random.Random(2025 + k).sample(pool, min(n, len(pool))))
+    path = ROOT / "mutants" / f"validation-plan-{k}.json"
     path.write_text(json.dumps({"names": chosen, "population": len(pool)}, indent=0))
     return chosen
 

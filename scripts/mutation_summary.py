@@ -153,9 +153,8 @@ def main() -> int:
         total.update(c)
         print(_row(module, c) + note)
     print(_row("all", total))
-    vfile = ROOT / "mutants" / "validation-plan.json"
-    if vfile.exists():
-        _validation(json.loads(vfile.read_text()), equivalent, fresh)
+    for vfile in sorted((ROOT / "mutants").glob("validation-plan-*.json")):
+        _validation(vfile, equivalent, fresh)
     if plan:
         print("\nestimated over every mutant (sampled modules extrapolated; untested mutants of "
               "unsampled modules count as survivors), 95% interval:")
@@ -166,8 +165,9 @@ def main() -> int:
     return 0
 
 
-def _validation(vplan: dict, equivalent: set, fresh: dict) -> None:
-    """The validation sample's kill rate, per group and in all, with a Wilson 95% interval."""
+def _validation(vfile: Path, equivalent: set, fresh: dict) -> None:
+    """A validation sample's kill rate, per group and in all, with a Wilson 95% interval."""
+    vplan = json.loads(vfile.read_text())
     codes = {}
     for meta in sorted((ROOT / "mutants").glob("**/*.py.meta")):
         codes.update(json.loads(meta.read_text())["exit_code_by_key"])
@@ -182,7 +182,7 @@ def _validation(vplan: dict, equivalent: set, fresh: dict) -> None:
             t[0] += killed
             t[1] += 1
     run = sum(codes.get(n) is not None for n in vplan["names"])
-    print(f"\nvalidation sample (mutants/validation-plan.json): {run} of {len(vplan['names'])} run, "
+    print(f"\nvalidation sample (mutants/{vfile.name}): {run} of {len(vplan['names'])} run, "
           f"of a population of {vplan['population']}; Wilson 95% interval:")
     for g, (k, n) in sorted(tally.items()):
         z = 1.96
