@@ -11,7 +11,8 @@ Its change comes from ``mutmut show NAME`` run in MUTANTS_FROM (default: this re
 the checkout whose ``mutants/`` holds the mutmut run, so that a second worktree can check
 new tests against the mutants of the first without generating its own. Without pytest
 arguments the tests mutmut recorded for the mutant's function are run
-(``mutmut tests-for-mutant``). Prints ``killed`` or ``SURVIVED`` per mutant and exits 1
+(``mutmut tests-for-mutant``); ``-- --files`` runs the whole test files of the
+mutant's module instead (``MODULE_TESTS``). Prints ``killed`` or ``SURVIVED`` per mutant and exits 1
 if any survived. The file is restored even when pytest is interrupted. ``--record``
 adds each verdict to mutants/fresh-results.json, which scripts/mutation_summary.py counts
 (a mutant killed there counts as killed): for mutants that mutmut's forked runs cannot
@@ -29,6 +30,33 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+
+
+#: The test files of mutmut's selection that exercise each module (``--files``): for a
+#: mutant whose killing test mutmut's map has lost (after the code changed, mutmut keeps
+#: the map of unchanged functions' callers only for the tests it re-collects).
+MODULE_TESTS = {
+    "tacan_core.flightpaths": ["tests/test_geodesy.py", "tests/test_waypoint_turns.py", "tests/test_server_geodesy.py"],
+    "tacan_core.geodesy": ["tests/test_geodesy.py", "tests/test_waypoint_turns.py", "tests/test_server_geodesy.py",
+                           "tests/test_aircraft_view.py"],
+    "tacan_core.matfile": ["tests/test_matfile.py", "tests/test_vessels.py"],
+    "tacan_core.vessels": ["tests/test_vessels.py", "tests/test_waves.py", "tests/test_server_seas.py"],
+    "tacan_core.waves": ["tests/test_waves.py", "tests/test_server_seas.py", "tests/test_vessels.py"],
+    "tacan_core.errata": ["tests/test_paper_model.py", "tests/test_core_closed_forms.py", "tests/test_cli.py"],
+    "tacan_core.reproduce": ["tests/test_paper_model.py", "tests/test_cli.py"],
+    "tacan_core.sweep": ["tests/test_sweep.py"],
+    "tacan_core.sweep_plot": ["tests/test_sweep_plot.py", "tests/test_sweep.py"],
+    "tacan_core.sensing": ["tests/test_servo.py", "tests/test_stages_mutants.py", "tests/test_simulation.py"],
+    "tacan_core.simulation": ["tests/test_simulation.py", "tests/test_servo.py", "tests/test_stages_mutants.py",
+                              "tests/test_realisation.py"],
+    "tacan_core.metrics": ["tests/test_servo.py", "tests/test_stages_mutants.py", "tests/test_simulation.py"],
+    "tacan_core.servo": ["tests/test_servo.py", "tests/test_stages_mutants.py"],
+    "tacan_core._kernels": ["tests/test_realisation.py", "tests/test_servo.py", "tests/test_stages_mutants.py"],
+    "tacan_core.aircraft": ["tests/test_aircraft_view.py"],
+    "server.convert": ["tests/test_server_solve.py", "tests/test_server_simulate.py", "tests/test_server_service.py",
+                       "tests/test_server_closed_forms.py", "tests/test_server_seas.py", "tests/test_server_contract.py",
+                       "tests/test_server_platform.py", "tests/test_server_geodesy.py"],
+}
 
 
 def _mutmut(*args: str) -> str:
@@ -114,7 +142,11 @@ def try_mutant(name: str, pytest_args: list[str]) -> str:
             mutated = _by_stripped_lines(mutated, old, new)
             if mutated is None:
                 return "stale"
-    args = pytest_args or sorted(_mutmut("tests-for-mutant", name).split())
+    if pytest_args == ["--files"]:
+        module = name.split(".x")[0]
+        args = MODULE_TESTS.get(module) or sorted({t.split("::")[0] for t in _mutmut("tests-for-mutant", name).split()})
+    else:
+        args = pytest_args or sorted(_mutmut("tests-for-mutant", name).split())
     if not args:
         return "no tests"
     try:
