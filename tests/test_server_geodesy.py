@@ -297,3 +297,24 @@ def test_simulate_waypoint_track_with_fly_by_turns():
                         ("body", "track", "turn_rate_deg_s")),
                        ({"lat_deg": 56.0, "lon_deg": 3.0, "turn_rate_deg_s": 1.0}, ("body", "track"))):
         assert_422(simulate({**base, "duration_s": 1.0, "track": track}), loc)
+
+
+def test_solve_aircraft_view_fields_are_the_decoded_angles_and_their_errors():
+    """/solve's ``aircraft``: on the exact model the decoded bearing and elevation are
+    pymap3d's; the printed model (``model: paper``) abaft the beam on a rolling ship points
+    elsewhere (the quadrant error of docs/errata.md), and each error is then the decoded
+    angle less the true one of ``sight``, in degrees."""
+    b = _geo_body(dist=3e3, alt=800.0)
+    t = b["target"]
+    az, el, _ = pm.geodetic2aer(t["lat_deg"], t["lon_deg"], t["alt_m"], 52.0, 4.0, 0.0)
+    ideal = solve(b).json()["aircraft"]
+    assert ideal["bearing_deg"] == pytest.approx(az, abs=1e-6)
+    assert ideal["elevation_deg"] == pytest.approx(el, abs=1e-6)
+    abaft = _geo_body(dist=3e3, alt=800.0, az=200.0)
+    abaft["ship"] = {**abaft["ship"], "roll_deg": 10.0, "pitch_deg": 3.0}
+    out = solve({**abaft, "model": "paper"}).json()
+    view, seen = out["aircraft"], out["sight"]
+    assert abs(view["elevation_error_deg"]) > 1.0 and abs(view["bearing_error_deg"]) > 1.0
+    assert view["elevation_error_deg"] == pytest.approx(view["elevation_deg"] - seen["true_elevation_deg"], rel=1e-9)
+    wrapped = (view["bearing_deg"] - seen["true_bearing_deg"] + 180.0) % 360.0 - 180.0
+    assert view["bearing_error_deg"] == pytest.approx(wrapped, rel=1e-9)
