@@ -308,6 +308,7 @@ def test_presets_are_at_realistic_ranges():
     (dict(latitude=0.0, longitude=0.0, height=100_001.0), "track.height"),
     (dict(latitude=0.0, longitude=0.0, speed=float("inf")), "track.speed"),
     (dict(latitude=0.0, longitude=0.0, earth="round"), "track.earth"),
+    (dict(latitude=0.0, longitude=0.0, course=float("nan")), "track.course"),
     (dict(latitude=0.0, longitude=0.0, earth="flat", refraction="4/3"), "track.refraction"),
 ])
 def test_bad_track_input_names_the_field(kwargs, field):
@@ -335,6 +336,9 @@ def test_bad_track_input_names_the_field(kwargs, field):
     (lambda: StraightLeg(0.0, 0.0, 0.0, course=float("nan")), "target.course"),
     (lambda: StraightLeg(0.0, 0.0, 0.0, speed=float("inf")), "target.speed"),
     (lambda: StraightLeg(0.0, 0.0, 0.0, climb_rate="up"), "target.climb_rate"),
+    (lambda: Approach(0.0, float("nan"), 0.05, 50.0), "target.start_range"),
+    (lambda: Approach(0.0, 0.0, 0.05, 50.0), "target.start_range"),
+    (lambda: Approach(0.0, -1e4, 0.05, 50.0), "target.start_range"),
 ])
 def test_bad_target_input_names_the_field(make, field):
     with pytest.raises(core.InputError) as err:
@@ -543,3 +547,15 @@ def test_place_needs_exactly_one_target_and_the_flat_model_has_no_refraction():
     p = geodesy.place((0.0, 0.0, 0.0), (0.001, 0.0, 100.0), earth="flat")
     assert p.earth == "flat" and p.refraction == "none"
     np.testing.assert_array_equal(p.refraction_angle, 0.0)
+
+
+def test_path_messages_and_stored_types():
+    """A target's latitude is stored as a float; a track's times are checked as ``t``; an
+    orbit's direction must be a bool, with that reason."""
+    assert type(GeodeticTarget(0, 0, 0).latitude) is float
+    with pytest.raises(core.InputError) as err:
+        GeodeticTrack(0.0, 0.0).geodetic(np.array([0.0, float("nan")]))
+    assert err.value.field == "t"
+    with pytest.raises(core.InputError) as err:
+        Orbit(0.0, 0.0, 1e3, 100.0, 100.0, clockwise="yes")
+    assert (err.value.field, err.value.reason) == ("target.clockwise", "expected a bool")
