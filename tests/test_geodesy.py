@@ -559,3 +559,14 @@ def test_path_messages_and_stored_types():
     with pytest.raises(core.InputError) as err:
         Orbit(0.0, 0.0, 1e3, 100.0, 100.0, clockwise="yes")
     assert (err.value.field, err.value.reason) == ("target.clockwise", "expected a bool")
+
+
+def test_isometric_latitude_and_radio_horizon_of_float32_inputs_in_double():
+    """float32 inputs give the float64 answer for the same (rounded) values."""
+    psi = np.array([0.3, -1.1, 2.0], dtype=np.float32)
+    np.testing.assert_allclose(geodesy.from_isometric(psi), geodesy.from_isometric(psi.astype(float)),
+                               rtol=1e-14, atol=0)
+    h = np.array([12345.678, 33333.3], dtype=np.float32)
+    got = geodesy.radio_horizon_distance(h, 0.0, 6.371e6)
+    want = geodesy.radio_horizon_distance(h.astype(float), 0.0, 6.371e6)
+    np.testing.assert_allclose(got, want, rtol=1e-14, atol=0)
