@@ -399,7 +399,7 @@ def test_inhibit_in_a_simulation_counts_availability():
 
 
 # ------------------------------------------------------------------ blocks
-@pytest.mark.parametrize("block", [97, 999, 4096])
+@pytest.mark.parametrize("block", [3, 97, 999, 4096])  # 3: blocks shorter than the two-sample history
 def test_blocks_concatenate_bit_for_bit_with_state(block):
     sc = core.SCENARIOS["frigate-ss5-harmonic"]
     kw = dict(sensor=Sensor(latency=0.013, noise=(2e-4, 1e-4, 5e-5), bias=1e-4, update_rate=64.0,
