@@ -349,3 +349,23 @@ def test_parametric_heave_follows_an_infinitely_long_wave(speed):
     np.testing.assert_allclose(at0[2], -1.0, rtol=1e-15)
     np.testing.assert_allclose(np.abs(at0[3:5]), 0.0, atol=1e-15)
     np.testing.assert_allclose(v.rao(np.full(5, 1e-4), heading, speed)[2], -1.0, rtol=1e-5)
+
+
+def test_vessel_file_messages_name_what_was_found_and_what_is_missing(tmp_path):
+    """The variables found are listed; five amplitude arrays with six phases are refused."""
+    import copy
+
+    from tacan_core.matfile import read_mat
+    from tacan_core.vessels import rao_from_mss
+
+    sio = pytest.importorskip("scipy.io")
+    p = tmp_path / "x.mat"
+    sio.savemat(p, {"boat": np.ones(3), "crew": np.ones(2)})
+    with pytest.raises(InputError) as err:
+        vessel_from_mss(p)
+    assert err.value.reason == f"{p} holds no variable 'vessel' (found: boat, crew)"
+    data = read_mat(SUPPLY_MAT, field="vessel")["vessel"]
+    short = copy.deepcopy(data)
+    short["motionRAO"]["amp"] = short["motionRAO"]["amp"][:5]
+    with pytest.raises(InputError, match="must hold 6 arrays"):
+        rao_from_mss(short, "short")
