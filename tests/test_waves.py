@@ -631,3 +631,12 @@ def test_recorded_motion_messages_name_the_row_and_the_margin(tmp_path):
     with pytest.raises(InputError) as err:
         waves.RecordedMotion([0.0, 1.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], margin=-0.5)
     assert (err.value.field, err.value.reason) == ("margin", "must be >= 0, got -0.5")
+
+
+def test_two_recorded_samples_are_joined_by_a_straight_line():
+    """With two samples the slopes are the chord's: the record is linear between them,
+    here from t = 2 s to 4 s (not from 0, so that t[1] - t[0] differs from t[1] + t[0])."""
+    rec = waves.RecordedMotion([2.0, 4.0], [0.0, 0.2], [0.1, -0.1], [0.0, 0.0])
+    roll, pitch, _ = rec.attitude(np.array([2.5, 3.0, 3.5]))
+    np.testing.assert_allclose(roll, [0.05, 0.1, 0.15], rtol=1e-13)
+    np.testing.assert_allclose(pitch, [0.05, 0.0, -0.05], rtol=1e-13, atol=1e-15)
