@@ -640,3 +640,27 @@ def test_two_recorded_samples_are_joined_by_a_straight_line():
     roll, pitch, _ = rec.attitude(np.array([2.5, 3.0, 3.5]))
     np.testing.assert_allclose(roll, [0.05, 0.1, 0.15], rtol=1e-13)
     np.testing.assert_allclose(pitch, [0.05, 0.0, -0.05], rtol=1e-13, atol=1e-15)
+
+
+def test_spectrum_bounds_and_float32_spreading():
+    """Hs above 30 m and non-positive Tp are refused, each naming its field; the spreading
+    density of float32 directions is computed in double."""
+    with pytest.raises(InputError) as err:
+        waves.Spectrum(hs=30.5, tp=12.0)
+    assert (err.value.field, err.value.reason) == ("hs", "must be <= 30 m (no sea is higher), got 30.5")
+    for tp in (0.0, -5.0):
+        with pytest.raises(InputError) as err:
+            waves.jonswap(3.0, tp)
+        assert err.value.field == "tp"
+    th = np.array([0.1, -0.7, 1.2], dtype=np.float32)
+    np.testing.assert_allclose(waves.spreading_density(th, 3.0), waves.spreading_density(th.astype(float), 3.0),
+                               rtol=1e-14, atol=0)
+
+
+def test_recorded_csv_translations_come_from_their_columns(tmp_path):
+    p = tmp_path / "rec.csv"
+    p.write_text("t_s,roll_deg,pitch_deg,yaw_deg,surge_m,sway_m,heave_m\n"
+                 "0,0,0,0,1,2,3\n1,0,0,0,1,2,3\n2,0,0,0,1,2,3\n")
+    rec = waves.RecordedMotion.from_csv(p)
+    surge, sway, heave = rec.translation(np.array([0.5, 1.5]))
+    np.testing.assert_allclose([surge, sway, heave], [[1.0, 1.0], [2.0, 2.0], [3.0, 3.0]], rtol=1e-14)
