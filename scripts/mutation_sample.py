@@ -3,7 +3,7 @@ sample plan that scripts/mutation_summary.py extrapolates from (mutants/sample-p
 
 Usage: python scripts/mutation_sample.py MODULE N      (e.g. tacan_core.waves 80)
        python scripts/mutation_sample.py --every FRACTION MIN
-       python scripts/mutation_sample.py --validation N
+       python scripts/mutation_sample.py --validation N [PREFIX]
            a simple random sample of N mutants of the whole scope that are in neither the
            sample plan nor an earlier validation sample (random.Random(2025 + k)), recorded
            in mutants/validation-plan-<k>.json: run
@@ -36,7 +36,7 @@ PLAN = ROOT / "mutants" / "sample-plan.json"
 
 def main() -> int:
     if sys.argv[1] == "--validation":
-        print("\n".join(validation(int(sys.argv[2]))))
+        print("\n".join(validation(int(sys.argv[2]), sys.argv[3] if len(sys.argv) > 3 else "")))
         return 0
     if sys.argv[1] == "--every":
         fraction, least = float(sys.argv[2]), int(sys.argv[3])
@@ -53,9 +53,10 @@ def main() -> int:
     return 0
 
 
-def validation(n: int) -> list[str]:
-    """A new validation sample of ``n`` names outside the sample plan and the earlier
-    validation samples: mutants/validation-plan-<k>.json, ``random.Random(2025 + k)``."""
+def validation(n: int, prefix: str = "") -> list[str]:
+    """A new validation sample of ``n`` names (starting with ``prefix``) outside the sample
+    plan and the earlier validation samples: mutants/validation-plan-<k>.json,
+    ``random.Random(2025 + k)``."""
     plans = sorted((ROOT / "mutants").glob("validation-plan-*.json"))
     taken = set(json.loads(PLAN.read_text()).get("names", ())) if PLAN.exists() else set()
     for p in plans:
@@ -63,7 +64,7 @@ def validation(n: int) -> list[str]:
     everything = []
     for meta in sorted((ROOT / "mutants").glob("**/*.py.meta")):
         everything += json.loads(meta.read_text())["exit_code_by_key"]
-    pool = sorted(set(everything) - taken)
+    pool = sorted(n for n in set(everything) - taken if n.startswith(prefix))
     k = len(plans) + 1
     chosen = sorted(random.Random(2025 + k).sample(pool, min(n, len(pool))))
     path = ROOT / "mutants" / f"validation-plan-{k}.json"
