@@ -211,3 +211,70 @@ def test_unpadded_small_last_element_and_a_stray_tail(tmp_path):
     with pytest.raises(InputError) as err:
         read_mat(path)
     assert err.value.reason == f"truncated data element at byte {len(good)}"
+
+
+def test_reader_errors_carry_the_callers_field(tmp_path):
+    """A top-level element that is neither an array nor compressed (a bare miDOUBLE) is
+    refused with its type and byte offset, and the error names the field passed in."""
+    e = "<"
+    good = _matrix(e, "a", _MX_DOUBLE, (1, 1), _doubles(e, [1.0]))
+    path = tmp_path / "stray.mat"
+    path.write_bytes(_header(e) + good + _doubles(e, [2.0, 3.0]))
+    with pytest.raises(InputError) as err:
+        read_mat(path, field="vessel.file")
+    assert err.value.field == "vessel.file"
+    assert err.value.reason == f"unexpected data type {_MI_DOUBLE} at top level, byte {len(good)}"
+
+
+def test_invalid_utf8_char_data_reads_with_replacement_characters(tmp_path):
+    """miUTF8 char data that is not valid UTF-8 (a lone 0xFF byte, a cut-off 2-byte
+    sequence) decodes with U+FFFD in their place, as Python's "replace" handler does,
+    instead of raising."""
+    e = "<"
+    raw = b"ab\xffc\xc3"
+    path = tmp_path / "bad_utf8.mat"
+    path.write_bytes(_header(e) + _matrix(e, "t", _MX_CHAR, (1, 5), _element(e, _MI_UTF8, raw)))
+    assert read_mat(path) == {"t": "ab\ufffdc\ufffd"}
+
+
+def _fields(e: str, width: int, names, *values: bytes) -> bytes:
+    """A struct's content: field-name length, the null-padded names, then each value."""
+    table = b"".join(n.encode("ascii").ljust(width, b"\0") for n in names)
+    return _element(e, _MI_INT32, struct.pack(e + "i", width)) + _element(e, _MI_INT8, table) + \
+        b"".join(values)
+
+
+@pytest.mark.parametrize("e", ["<", ">"])
+def test_an_old_style_object_reads_as_its_struct(tmp_path, e):
+    """An mxOBJECT_CLASS array (a pre-classdef MATLAB object): its class name comes first,
+    then the fields as in a struct; it reads as the struct, and as scipy reads it."""
+    _MX_OBJECT = 3
+    body = _matrix(e, "obj", _MX_OBJECT, (1, 1),
+                   _element(e, _MI_INT8, b"vesselclass"),
+                   _fields(e, 8, ["mass", "name"],
+                           _matrix(e, "", _MX_DOUBLE, (1, 2), _doubles(e, [6.3e6, 2.0])),
+                           _matrix(e, "", _MX_CHAR, (1, 3),
+                                   _element(e, _MI_UTF8, b"sup"))))
+    path = tmp_path / "obj.mat"
+    path.write_bytes(_header(e) + body)
+    ours = read_mat(path)["obj"]
+    assert isinstance(ours, MatStruct) and list(ours) == ["mass", "name"]
+    np.testing.assert_array_equal(ours.mass, [6.3e6, 2.0])
+    assert ours.name == "sup"
+    theirs = scipy_io.loadmat(path, squeeze_me=True, struct_as_record=False)["obj"]
+    np.testing.assert_array_equal(ours.mass, theirs.mass)
+    assert ours.name == theirs.name
+
+
+@pytest.mark.parametrize("cls, kind", [(5, "sparse arrays"), (16, "function handles"),
+                                       (17, "MATLAB objects"), (99, "array class 99")])
+def test_unsupported_array_classes_are_refused_by_name(tmp_path, cls, kind):
+    """mxSPARSE_CLASS, mxFUNCTION_CLASS, mxOPAQUE_CLASS (classdef objects) and an unknown
+    class number are refused with the variable's name and what it is."""
+    e = "<"
+    path = tmp_path / "unsupported.mat"
+    path.write_bytes(_header(e) + _matrix(e, "v", cls, (1, 1), _doubles(e, [1.0])))
+    with pytest.raises(InputError) as err:
+        read_mat(path, field="vessel")
+    assert err.value.field == "vessel"
+    assert err.value.reason == f"variable 'v': {kind} are not supported"
