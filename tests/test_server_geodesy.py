@@ -299,6 +299,50 @@ def test_simulate_waypoint_track_with_fly_by_turns():
         assert_422(simulate({**base, "duration_s": 1.0, "track": track}), loc)
 
 
+def test_simulate_wgs84_on_a_flat_track_says_why():
+    """'earth: wgs84' on a NED preset: the 422's message names the geodetic fields it needs
+    and the flat model of NED metres, word for word (docs/api.md, ``earth``)."""
+    r = simulate({"scenario": "frigate-ss5", "duration_s": 1.0, "earth": "wgs84"})
+    assert r.status_code == 422, r.text[:400]
+    assert r.json()["detail"] == [{"type": "value_error", "loc": ["body", "earth"],
+                                   "msg": "earth 'wgs84' needs a geodetic track (track.lat_deg, "
+                                          "track.lon_deg); NED metres are the flat model"}]
+
+
+def _turning_presets(monkeypatch):
+    """Two presets that turn, registered for one test: a flat track at a constant rate of
+    turn 0.5°/s, and a waypoint track with 1°/s fly-by turns (the built-in presets run
+    straight, so no built-in one can show the turn rate dropped on a switch of form)."""
+    flat = core.SCENARIOS["frigate-ss5"]
+    monkeypatch.setitem(core.SCENARIOS, "test-flat-turning", dataclasses.replace(
+        flat, name="test-flat-turning", track=dataclasses.replace(flat.track, turn_rate=math.radians(0.5))))
+    geo = core.SCENARIOS["orbit-100nmi"]
+    wps = ((56.0, 3.0), (56.05, 3.0), (56.05, 3.1))
+    monkeypatch.setitem(core.SCENARIOS, "test-waypoints-turning", dataclasses.replace(
+        geo, name="test-waypoints-turning",
+        track=core.WaypointTrack(waypoints=tuple((math.radians(a), math.radians(b)) for a, b in wps),
+                                 speed=10.0, turn_rate=math.radians(1.0))))
+
+
+@pytest.mark.parametrize("preset, speed", [("test-flat-turning", 15 * 1852 / 3600),
+                                           ("test-waypoints-turning", 10.0)])
+def test_simulate_a_start_point_replaces_a_turning_track(monkeypatch, preset, speed):
+    """A turning preset given ``lat_deg``/``lon_deg``: the new start point is a straight
+    geodetic track (a flat track's rate of turn and a waypoint track's fly-by turns are
+    not a start point's, which refuses a turn rate); it keeps the preset's speed, steers
+    the preset's heading (due north for both) and its heading column stays there."""
+    _turning_presets(monkeypatch)
+    r = simulate({"scenario": preset, "duration_s": 2.0, "track": {"lat_deg": 56.0, "lon_deg": 3.0}})
+    assert r.status_code == 200, r.text[:400]
+    tr = r.json()["parameters"]["track"]
+    assert {k: tr[k] for k in ("position_m", "lat_deg", "lon_deg", "waypoints_deg", "heading_deg",
+                               "turn_rate_deg_s")} == {"position_m": None, "lat_deg": 56.0, "lon_deg": 3.0,
+                                                       "waypoints_deg": None, "heading_deg": 0.0,
+                                                       "turn_rate_deg_s": 0.0}
+    assert tr["speed_mps"] == pytest.approx(speed, rel=1e-12)
+    np.testing.assert_allclose(r.json()["columns"]["heading_deg"], 0.0, atol=1e-9)
+
+
 def test_solve_aircraft_view_fields_are_the_decoded_angles_and_their_errors():
     """/solve's ``aircraft``: on the exact model the decoded bearing and elevation are
     pymap3d's; the printed model (``model: paper``) abaft the beam on a rolling ship points
