@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import dataclasses
 import io
 import math
 
@@ -218,3 +219,56 @@ def test_a_csv_stream_of_several_blocks_carries_the_servo_state():
     np.testing.assert_allclose([float(x["achieved_gamma_deg"]) for x in rows], np.degrees(res.achieved[:, 1]),
                                atol=1e-9)
     np.testing.assert_array_equal([float(x["transmitting"]) for x in rows], res.transmitting.astype(float))
+
+
+def _hysteresis(t_s, error_deg, off_above_deg, on_below_deg, max_delay_s):
+    """The transmit inhibit of docs/api.md written out sample by sample: off once the error
+    has been above ``off_above_deg`` for ``max_delay_s``, back on only below ``on_below_deg``."""
+    out, tx, since = [], True, None
+    for t, e in zip(t_s, error_deg):
+        if tx:
+            if since is None and e > off_above_deg:
+                since = t
+            if since is not None and t >= since + max_delay_s - 1e-9:
+                tx, since = False, None
+        elif e < on_below_deg:
+            tx = True
+        out.append(1.0 if tx else 0.0)
+    return out
+
+
+def test_the_inhibit_thresholds_reach_the_core():
+    """An inhibit with its own off_above_deg (2°, not the default 0.5°) on a slow servo
+    whose pointing error swings up to about 4°: the transmitting column is the
+    hysteresis of the wire's own pointing-error column at those thresholds."""
+    servo = {"natural_frequency_hz": 0.5, "damping": 0.7, "feedforward": False}
+    inhibit = {"off_above_deg": 2.0, "on_below_deg": 0.4, "max_delay_ms": 0}
+    r = run({"scenario": "frigate-ss5-harmonic", "duration_s": 30, "servo": servo, "inhibit": inhibit})
+    assert r.status_code == 200, r.text[:400]
+    col = r.json()["columns"]
+    err = col["pointing_error_deg"]
+    assert max(err) > 2.0 and any(0.5 < e < 2.0 for e in err)     # the two thresholds differ here
+    want = _hysteresis(col["t_s"], err, 2.0, 0.4, 0.0)
+    assert 0.0 in want and col["transmitting"] == want
+
+
+def test_a_preset_with_an_inhibit_shows_and_runs_it(monkeypatch):
+    """A preset carrying an inhibit (registered for this test; the built-in scenarios have
+    none): GET /scenarios/{name} shows it in wire units, /simulate echoes it and runs it."""
+    sc = dataclasses.replace(core.SCENARIOS["frigate-ss5-harmonic"], name="test-inhibited",
+                             inhibit=core.Inhibit(off_above=0.4 * DEG, on_below=0.1 * DEG, max_delay=0.05))
+    monkeypatch.setitem(core.SCENARIOS, "test-inhibited", sc)
+    want = {"off_above_deg": 0.4, "on_below_deg": 0.1, "max_delay_ms": 50.0}
+    shown = C.get("/scenarios/test-inhibited").json()["inhibit"]
+    assert shown.keys() == want.keys()
+    for k, v in want.items():
+        assert shown[k] == pytest.approx(v, rel=1e-12)
+    listed = {s["name"]: s for s in C.get("/scenarios").json()["scenarios"]}
+    assert listed["test-inhibited"]["inhibit"] == shown
+    servo = {"natural_frequency_hz": 0.5, "damping": 0.7, "feedforward": False}
+    r = run({"scenario": "test-inhibited", "duration_s": 30, "servo": servo})
+    assert r.status_code == 200, r.text[:400]
+    assert r.json()["parameters"]["inhibit"] == shown
+    col = r.json()["columns"]
+    want_tx = _hysteresis(col["t_s"], col["pointing_error_deg"], 0.4, 0.1, 0.05)
+    assert 0.0 in want_tx and col["transmitting"] == want_tx
