@@ -362,3 +362,43 @@ def test_solve_aircraft_view_fields_are_the_decoded_angles_and_their_errors():
     assert view["elevation_error_deg"] == pytest.approx(view["elevation_deg"] - seen["true_elevation_deg"], rel=1e-9)
     wrapped = (view["bearing_deg"] - seen["true_bearing_deg"] + 180.0) % 360.0 - 180.0
     assert view["bearing_error_deg"] == pytest.approx(wrapped, rel=1e-9)
+
+
+def test_the_earth_model_errors_say_why_word_for_word():
+    """Refraction off the geodetic model, and a target given twice, are 422s whose message
+    says what is needed (docs/api.md, ``refraction``, ``target``)."""
+    r = simulate({"scenario": "frigate-ss5", "duration_s": 1.0, "refraction": "4/3"})
+    assert r.json()["detail"] == [{"type": "value_error", "loc": ["body", "refraction"],
+                                   "msg": "refraction needs a geodetic track and earth 'wgs84'"}]
+    ned = {"mast": POINT_MAST, "ship": {"position_m": [0, 0, 0]}, "target_m": [1000.0, 0.0, -100.0]}
+    r = solve({**ned, "refraction": "4/3"})
+    assert r.json()["detail"] == [{"type": "value_error", "loc": ["body", "refraction"],
+                                   "msg": "refraction needs earth 'wgs84' (a geodetic ship)"}]
+    both = _geo_body(target_m=[1000.0, 0.0, -100.0])
+    r = solve(both)
+    assert r.json()["detail"] == [{"type": "value_error", "loc": ["body", "target_m"],
+                                   "msg": "give either target_m (NED metres) or target (lat_deg, lon_deg, alt_m), "
+                                          "not both or neither"}]
+
+
+def test_a_geodetic_track_s_height_and_heading_reach_the_core():
+    """``track.alt_m`` and ``track.heading_deg`` of a geodetic track (and the height of a
+    waypoint track) are the core track's height [m] and course [rad]; an omitted height
+    is sea level."""
+    from server import convert, schemas
+
+    def core_track(track):
+        body = {"scenario": "orbit-100nmi", "duration_s": 2.0, "rate_hz": 5.0, "track": track}
+        params = convert.resolve_parameters(schemas.SimulateRequest.model_validate(body))
+        return convert.simulation_inputs(params)["track"]
+
+    t = core_track({"lat_deg": 56.0, "lon_deg": 3.0, "alt_m": 12.5, "heading_deg": 30.0, "speed_mps": 5.0})
+    assert (t.height, t.course, t.speed) == (12.5, pytest.approx(math.radians(30.0), rel=1e-15), 5.0)
+    t = core_track({"lat_deg": 56.0, "lon_deg": 3.0, "heading_deg": 0.0, "speed_mps": 5.0})
+    assert t.height == 0.0
+    wps = [[56.0, 3.0], [56.1, 3.0]]
+    assert core_track({"waypoints_deg": wps, "speed_mps": 10.0, "alt_m": 7.0}).height == 7.0
+    assert core_track({"waypoints_deg": wps, "speed_mps": 10.0}).height == 0.0
+    r = simulate({"scenario": "orbit-100nmi", "duration_s": 2.0, "rate_hz": 5.0,
+                  "track": {"heading_deg": 30.0}})
+    np.testing.assert_allclose(r.json()["columns"]["heading_deg"], 30.0, rtol=1e-12)
