@@ -272,3 +272,22 @@ def test_a_preset_with_an_inhibit_shows_and_runs_it(monkeypatch):
     col = r.json()["columns"]
     want_tx = _hysteresis(col["t_s"], col["pointing_error_deg"], 0.4, 0.1, 0.05)
     assert 0.0 in want_tx and col["transmitting"] == want_tx
+
+
+def test_travel_limits_and_the_inhibit_delay_reach_the_core():
+    """An asymmetric travel range keeps both its ends, and ``max_delay_ms`` is the core's
+    ``max_delay`` in seconds (hand-converted: -35° = -0.6108652 rad, 20° = 0.3490659 rad)."""
+    from server import convert, schemas
+
+    body = {"scenario": "frigate-ss5", "duration_s": 1.0, "rate_hz": 10.0,
+            "servo": {"natural_frequency_hz": 2.0, "travel_deg": {"gamma": [-35, 20]}},
+            "inhibit": {"max_delay_ms": 40}}
+    inputs = convert.simulation_inputs(convert.resolve_parameters(schemas.SimulateRequest.model_validate(body)))
+    ax = inputs["servo"].axes
+    np.testing.assert_allclose([ax["lo"][1], ax["hi"][1]], [-0.6108652381980153, 0.3490658503988659], rtol=1e-15)
+    assert np.isinf(ax["lo"][0]) and np.isinf(ax["hi"][2])      # alpha and beta turn freely
+    assert inputs["inhibit"].max_delay == pytest.approx(0.04, rel=1e-15)
+    body["servo"]["travel_deg"] = [-35, 20]                   # one range for every axis
+    ax = convert.simulation_inputs(convert.resolve_parameters(schemas.SimulateRequest.model_validate(body)))["servo"].axes
+    np.testing.assert_allclose(ax["lo"], -0.6108652381980153, rtol=1e-15)
+    np.testing.assert_allclose(ax["hi"], 0.3490658503988659, rtol=1e-15)
