@@ -23,7 +23,7 @@ import pytest
 
 from web_support import (close_notifications, launch, lime_mask, magenta_mask,
                          open_viewer_page, ray_offset_px, screenshot, wait_until, require_chromium)
-from web_support import dock as _dock, slider_thumb as _slider_thumb
+from web_support import dock as _dock, settled_screenshot as _settled_screenshot, slider_thumb as _slider_thumb
 
 require_chromium()
 
@@ -92,22 +92,6 @@ def _gimbal_mask(img: np.ndarray) -> np.ndarray:
     gold = (r > 120) & (g > 0.55 * r) & (g < 0.9 * r) & (b < 0.45 * r)
     teal = (g > 90) & (b > 0.7 * g) & (b < 1.1 * g) & (r < 0.45 * g)
     return gold | teal
-
-
-def _settled_screenshot(page, name: str) -> np.ndarray:
-    """A screenshot once the page has stopped changing (two in a row alike): the panel's
-    folding animation over, the last frame drawn. For a paused scene."""
-    last = screenshot(page, name)
-
-    def same():
-        nonlocal last
-        img = screenshot(page, name)
-        alike = np.array_equal(img, last)
-        last = img
-        return alike
-
-    wait_until(same, what=f"the page to settle ({name})")
-    return last
 
 
 def _samples_while_playing(viewer, page, n: int, name: str):

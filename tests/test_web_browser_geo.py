@@ -21,8 +21,8 @@ import re
 import numpy as np
 import pytest
 
-from web_support import (close_notifications, launch, open_viewer_page, screenshot,
-                         wait_frames, wait_until, require_chromium)
+from web_support import (close_notifications, dock, launch, open_viewer_page, screenshot, wait_until,
+                         require_chromium)
 
 require_chromium()
 
@@ -96,15 +96,6 @@ def _violet_mask(img: np.ndarray) -> np.ndarray:
     i = img.astype(int)
     r, g, b = i[..., 0], i[..., 1], i[..., 2]
     return (b > 90) & (r > 0.45 * b) & (r < 0.85 * b) & (g < 0.6 * b)
-
-
-def _dock(page, minimized: bool) -> None:
-    probe = page.get_by_text("S offset [m]").first
-    if minimized == (not probe.is_visible()):
-        return
-    page.locator('[data-dock-minimize]').first.dispatch_event("click")
-    probe.wait_for(state="hidden" if minimized else "visible", timeout=20_000)
-    wait_frames(page, 2)
 
 
 def test_page_loads_a_geodetic_preset_and_disables_flat_controls(viewer, page):
@@ -186,7 +177,7 @@ def _look_at_marker(viewer, page) -> None:
 
 def test_marker_and_label_appear_toward_the_target(viewer, page):
     _look_at_marker(viewer, page)
-    _dock(page, minimized=True)
+    dock(page, minimized=True)
     close_notifications(page)
 
     def marker_seen():
@@ -224,14 +215,14 @@ def test_below_the_horizon_is_violet_and_said(viewer, page):
                            and np.count_nonzero(_orange_mask(img)) < 20) else None
 
         wait_until(violet_seen, what="the violet marker, no orange")
-        _dock(page, minimized=False)
+        dock(page, minimized=False)
         page.get_by_text(re.compile("BELOW THE RADIO HORIZON")).first.wait_for(timeout=20_000)
     finally:
         viewer.state.update(target=sc.target)
 
 
 def test_page_loads_a_flat_preset_and_the_controls_come_back(viewer, page):
-    _dock(page, minimized=False)
+    dock(page, minimized=False)
     _choose_scenario(page, "paper-case-1")
     wait_until(lambda: viewer.rendered_config is not None and viewer.rendered_config.name == "paper-case-1",
                what="paper-case-1 rendered")

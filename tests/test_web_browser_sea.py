@@ -18,8 +18,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from web_support import (close_notifications, launch, open_viewer_page, screenshot,
-                         wait_frames, wait_until, require_chromium)
+from web_support import (close_notifications, dock, launch, open_viewer_page, settled_screenshot, wait_until,
+                         require_chromium)
 
 require_chromium()
 
@@ -56,29 +56,6 @@ def _slider_box(page, label: str):
     return slider.locator('[role="slider"]'), slider.locator("xpath=..").locator('input:not([type="hidden"])').first
 
 
-def _dock(page, minimized: bool) -> None:
-    probe = page.get_by_text("Hs [m]").first
-    if minimized == (not probe.is_visible()):
-        return
-    page.locator("[data-dock-minimize]").first.dispatch_event("click")
-    probe.wait_for(state="hidden" if minimized else "visible", timeout=20_000)
-    wait_frames(page, 2)
-
-
-def _settled(page, name: str) -> np.ndarray:
-    last = screenshot(page, name)
-
-    def same():
-        nonlocal last
-        img = screenshot(page, name)
-        alike = np.array_equal(img, last)
-        last = img
-        return alike
-
-    wait_until(same, timeout=60, what=f"the page to settle ({name})")
-    return last
-
-
 def _sea_mask(img: np.ndarray) -> np.ndarray:
     """Pixels of the sea's blue (lit or in shade), below the sky, clear of the gizmo."""
     i = img.astype(int)
@@ -89,7 +66,7 @@ def _sea_mask(img: np.ndarray) -> np.ndarray:
 
 
 def _set_hs(viewer, page, hs: float, how: str) -> None:
-    _dock(page, minimized=False)
+    dock(page, minimized=False, probe="Hs [m]")
     thumb, box = _slider_box(page, "Hs [m]")
     if how == "home":
         thumb.focus()
@@ -101,7 +78,7 @@ def _set_hs(viewer, page, hs: float, how: str) -> None:
                and viewer.state.config.motion.spectrum.hs == hs, what=f"Hs = {hs} on the server")
     wait_until(lambda: viewer.rendered_config.motion is viewer.state.config.motion
                and viewer.sea_surface.t == T_S, what=f"a frame rendered with Hs = {hs}")
-    _dock(page, minimized=True)
+    dock(page, minimized=True, probe="Hs [m]")
     close_notifications(page)
 
 
@@ -118,7 +95,7 @@ def test_the_rendered_sea_changes_with_hs(viewer, page):
             z = np.asarray(viewer.sea_surface.mesh.vertices, float)[: heights[hs].size, 2].copy()
             origin = viewer.sea_surface.origin.copy()
         np.testing.assert_allclose(z, -heights[hs].ravel(), atol=1e-4)   # what the page was sent
-        pictures[hs] = _settled(page, f"sea-hs-{hs:g}")
+        pictures[hs] = settled_screenshot(page, f"sea-hs-{hs:g}", timeout=60)
         heights[hs, "origin"] = origin
     # the server: a flat sea at Hs 0; heights proportional to Hs at the same instant and place
     assert np.all(heights[0.0] == 0.0)

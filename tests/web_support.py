@@ -162,3 +162,19 @@ def dock(page, minimized: bool, probe: str = "S offset [m]") -> None:
     page.locator('[data-dock-minimize]').first.dispatch_event("click")
     control.wait_for(state="hidden" if minimized else "visible", timeout=20_000)
     wait_frames(page, 2)
+
+
+def settled_screenshot(page, name: str, timeout: float = 20.0) -> np.ndarray:
+    """A screenshot once the page has stopped changing (two in a row alike): the panel's
+    folding animation over, the last frame drawn. For a paused scene."""
+    last = screenshot(page, name)
+
+    def same():
+        nonlocal last
+        img = screenshot(page, name)
+        alike = np.array_equal(img, last)
+        last = img
+        return alike
+
+    wait_until(same, timeout=timeout, what=f"the page to settle ({name})")
+    return last
