@@ -58,6 +58,12 @@ class Vessel:
         values."""
         raise NotImplementedError
 
+    @staticmethod
+    def _frequencies_and_headings(omega, wave_heading) -> tuple[np.ndarray, np.ndarray]:
+        """``omega`` [rad/s] and ``wave_heading`` [rad] as finite float arrays of one
+        broadcast shape, or :class:`InputError` naming the field."""
+        return np.broadcast_arrays(as_float_array("omega", omega), as_float_array("wave_heading", wave_heading))
+
     def check_speed(self, speed: float, field: str = "speed") -> float:
         """``speed`` [m/s] as a float if this vessel can take it; :class:`InputError` if not."""
         return check_scalar(field, speed)
@@ -169,8 +175,7 @@ class TableVessel(Vessel):
         ndarray, complex, shape ``(6,) + broadcast(omega, wave_heading).shape``
         """
         speed = self.check_speed(speed)
-        omega, heading = np.broadcast_arrays(as_float_array("omega", omega),
-                                             as_float_array("wave_heading", wave_heading))
+        omega, heading = self._frequencies_and_headings(omega, wave_heading)
         # speed: a linear mix of two tabulated speeds
         u = self.speeds
         if u.size == 1:
@@ -376,8 +381,7 @@ class ParametricVessel(Vessel):
     def rao(self, omega, wave_heading, speed: float = 0.0) -> np.ndarray:
         """Complex RAOs (see the class docstring), shape ``(6,) + broadcast shape``."""
         speed = self.check_speed(speed)
-        omega, beta = np.broadcast_arrays(as_float_array("omega", omega),
-                                          as_float_array("wave_heading", wave_heading))
+        omega, beta = self._frequencies_and_headings(omega, wave_heading)
         g, L, T = GRAVITY, self.length, self.draught
         B = self.block_coefficient * self.beam
         k = omega ** 2 / g
