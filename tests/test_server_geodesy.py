@@ -402,3 +402,113 @@ def test_a_geodetic_track_s_height_and_heading_reach_the_core():
     r = simulate({"scenario": "orbit-100nmi", "duration_s": 2.0, "rate_hz": 5.0,
                   "track": {"heading_deg": 30.0}})
     np.testing.assert_allclose(r.json()["columns"]["heading_deg"], 30.0, rtol=1e-12)
+
+
+def _deg_pairs(pairs):
+    return tuple((math.radians(a), math.radians(b)) for a, b in pairs)
+
+
+def test_a_waypoint_preset_reads_back_and_keeps_its_form_under_overrides(monkeypatch):
+    """A preset with a waypoint track at 7.5 m and 1°/s fly-by turns (registered for this
+    test: no built-in preset has one) reads back in wire units on GET /scenarios/{name};
+    a /simulate that overrides only its speed keeps its waypoints, height and turn rate
+    (a start point replaces waypoints only when ``lat_deg`` or ``lon_deg`` is given)."""
+    wps = [[56.0, 3.0], [56.05, 3.0], [56.05, 3.1]]
+    geo = core.SCENARIOS["orbit-100nmi"]
+    monkeypatch.setitem(core.SCENARIOS, "test-waypoints", dataclasses.replace(
+        geo, name="test-waypoints",
+        track=core.WaypointTrack(waypoints=_deg_pairs(wps), speed=10.0, height=7.5, turn_rate=math.radians(1.0))))
+    shown = C.get("/scenarios/test-waypoints").json()["track"]
+    assert shown == {"waypoints_deg": wps, "alt_m": 7.5, "heading_deg": 0.0, "speed_mps": 10.0,
+                     "turn_rate_deg_s": 1.0}
+    r = simulate({"scenario": "test-waypoints", "duration_s": 2.0, "track": {"speed_mps": 5.0}})
+    assert r.status_code == 200, r.text[:400]
+    tr = r.json()["parameters"]["track"]
+    assert (tr["waypoints_deg"], tr["alt_m"], tr["speed_mps"], tr["turn_rate_deg_s"], tr["lat_deg"]) == \
+        (wps, 7.5, 5.0, 1.0, None)
+    _, az = lox.loxodrome_inverse(56.0, 3.0, 56.05, 3.0)     # the first leg: due north
+    np.testing.assert_allclose(r.json()["columns"]["heading_deg"], float(az) % 360.0, atol=1e-9)
+
+
+@pytest.mark.parametrize("preset", ["straight-200nmi", "test-waypoints-turning"])
+def test_a_ned_position_replaces_a_geodetic_track(monkeypatch, preset):
+    """A geodetic preset (a start point with 4/3-Earth refraction, or waypoints with fly-by
+    turns) given ``track.position_m`` and a NED target is a flat run: the geodetic fields,
+    the preset's Earth model and refraction and a waypoint track's turn rate all go (a flat
+    track's ``turn_rate_deg_s`` is a constant rate of turn, not a fly-by limit)."""
+    _turning_presets(monkeypatch)
+    r = simulate({"scenario": preset, "duration_s": 2.0, "track": {"position_m": [0.0, 0.0, 0.0]},
+                  "target": {"position_m": [3000.0, 0.0, -500.0]}})
+    assert r.status_code == 200, r.text[:400]
+    p = r.json()["parameters"]
+    tr = p["track"]
+    assert {k: tr[k] for k in ("position_m", "lat_deg", "lon_deg", "alt_m", "waypoints_deg", "turn_rate_deg_s")} == \
+        {"position_m": [0.0, 0.0, 0.0], "lat_deg": None, "lon_deg": None, "alt_m": None, "waypoints_deg": None,
+         "turn_rate_deg_s": 0.0}
+    assert (p["earth"], p["refraction"], p["target"]["kind"]) == (None, "none", "ned")
+    heading = r.json()["columns"]["heading_deg"]
+    np.testing.assert_allclose(heading, heading[0], atol=1e-12)     # no turn
+
+
+def test_a_target_override_of_the_preset_s_own_fields_merges_into_it():
+    """Fields of the preset's own kind merge into its target: an orbit given a new centre
+    latitude stays that orbit (its radius, speed and sense kept); a straight leg given a
+    climb rate climbs; an orbit given ``clockwise: false`` turns the other way. Each
+    reaches the core target."""
+    from server import convert, schemas
+
+    def core_target(body):
+        params = convert.resolve_parameters(schemas.SimulateRequest.model_validate(body))
+        return params.target, convert.simulation_inputs(params)["target"]
+
+    wire, t = core_target({"scenario": "orbit-100nmi", "target": {"lat_deg": 55.5}})
+    assert (wire.kind, wire.lat_deg, wire.radius_m) == ("orbit", 55.5, 20000.0)
+    assert isinstance(t, core.Orbit) and t.latitude == math.radians(55.5) and t.clockwise is True
+    _, t = core_target({"scenario": "orbit-100nmi", "target": {"clockwise": False}})
+    assert isinstance(t, core.Orbit) and t.clockwise is False
+    wire, t = core_target({"scenario": "straight-200nmi", "target": {"climb_mps": 12.5}})
+    assert wire.kind == "straight" and isinstance(t, core.StraightLeg) and t.climb_rate == 12.5
+
+
+def test_a_named_kind_replaces_the_preset_s_target():
+    """A target naming another kind replaces the preset's, even when its fields are ones
+    the preset's kind also has: ``kind: fixed`` with a point on a straight-leg preset is
+    that fixed point, without the leg's course, speed or climb."""
+    r = simulate({"scenario": "straight-200nmi", "duration_s": 2.0,
+                  "target": {"kind": "fixed", "lat_deg": 56.0, "lon_deg": 9.0, "alt_m": 9000.0}})
+    assert r.status_code == 200, r.text[:400]
+    tg = r.json()["parameters"]["target"]
+    assert {k: tg[k] for k in ("kind", "lat_deg", "lon_deg", "alt_m", "course_deg", "speed_mps", "climb_mps")} == \
+        {"kind": "fixed", "lat_deg": 56.0, "lon_deg": 9.0, "alt_m": 9000.0, "course_deg": None,
+         "speed_mps": None, "climb_mps": None}
+
+
+def test_a_fixed_target_preset_reads_back(monkeypatch):
+    """A preset with a fixed geodetic target (registered here: the built-in ones fly) reads
+    back as ``kind: fixed`` and its point, and runs from that echo."""
+    sc = core.SCENARIOS["straight-200nmi"]
+    monkeypatch.setitem(core.SCENARIOS, "test-fixed", dataclasses.replace(
+        sc, name="test-fixed", target=core.GeodeticTarget(math.radians(56.5), math.radians(4.25), 3000.0)))
+    shown = C.get("/scenarios/test-fixed").json()["target"]
+    assert shown == {"kind": "fixed", "lat_deg": 56.5, "lon_deg": 4.25, "alt_m": 3000.0}
+    r = simulate({"scenario": "test-fixed", "duration_s": 1.0})
+    assert r.status_code == 200, r.text[:400]
+    assert {k: r.json()["parameters"]["target"][k] for k in shown} == shown
+
+
+def test_a_waypoint_track_without_a_preset_or_height_is_at_sea_level():
+    """A full /simulate body (no preset) with a waypoint track and no ``alt_m``: the core
+    track is at height 0 (sea level), and the body runs."""
+    from server import convert, schemas
+
+    body = convert.scenario_to_wire(core.SCENARIOS["orbit-100nmi"])
+    for k in ("name", "description"):
+        body.pop(k)
+    body.update(duration_s=1.0, rate_hz=2.0, motion={"kind": "harmonic"},
+                track={"waypoints_deg": [[56.0, 3.0], [56.1, 3.0]], "speed_mps": 10.0})
+    r = simulate(body)
+    assert r.status_code == 200, r.text[:400]
+    assert r.json()["parameters"]["track"]["alt_m"] is None
+    params = convert.resolve_parameters(schemas.SimulateRequest.model_validate(body))
+    track = convert.simulation_inputs(params)["track"]
+    assert isinstance(track, core.WaypointTrack) and track.height == 0.0
