@@ -291,3 +291,45 @@ def test_travel_limits_and_the_inhibit_delay_reach_the_core():
     ax = convert.simulation_inputs(convert.resolve_parameters(schemas.SimulateRequest.model_validate(body)))["servo"].axes
     np.testing.assert_allclose(ax["lo"], -0.6108652381980153, rtol=1e-15)
     np.testing.assert_allclose(ax["hi"], 0.3490658503988659, rtol=1e-15)
+
+
+@pytest.mark.parametrize("noise_deg, shown_noise", [((0.02, 0.02, 0.02), 0.02), ((0.01, 0.02, 0.0), [0.01, 0.02, 0.0])])
+def test_a_preset_with_a_sensor_and_a_servo_shows_them(monkeypatch, noise_deg, shown_noise):
+    """A preset carrying a sensor and a servo (registered for this test; no built-in
+    scenario has either): GET /scenarios/{name} shows them in wire units. The sensor's
+    noise reads as one value when its three angles agree and as a list when they differ;
+    a travel limit on alpha alone reads per axis (the other two turn freely, null), not
+    as one range for all. /simulate echoes the same."""
+    sensor = core.Sensor(latency=0.004, noise=tuple(v * DEG for v in noise_deg), bias=0.5 * DEG, update_rate=50.0,
+                         seed=9)
+    servo = core.Servo(natural_frequency=2 * math.pi * 3.0, travel={"alpha": (-30 * DEG, 45 * DEG)})
+    sc = dataclasses.replace(core.SCENARIOS["frigate-ss5-harmonic"], name="test-built", sensor=sensor, servo=servo)
+    monkeypatch.setitem(core.SCENARIOS, "test-built", sc)
+    shown = C.get("/scenarios/test-built").json()
+    s = shown["sensor"]
+    assert s.keys() == {"latency_ms", "noise_deg", "bias_deg", "heading_error_deg", "update_rate_hz", "seed"}
+    assert s["noise_deg"] == pytest.approx(shown_noise, rel=1e-12)
+    assert isinstance(s["noise_deg"], type(shown_noise))
+    assert (s["latency_ms"], s["bias_deg"], s["update_rate_hz"], s["seed"]) == \
+        (pytest.approx(4.0, rel=1e-12), pytest.approx(0.5, rel=1e-12), 50.0, 9)
+    travel = shown["servo"]["travel_deg"]
+    assert travel.keys() == {"alpha", "gamma", "beta"} and travel["gamma"] is None and travel["beta"] is None
+    assert travel["alpha"] == pytest.approx([-30.0, 45.0], rel=1e-12)
+    r = run({"scenario": "test-built", "duration_s": 2})
+    assert r.status_code == 200, r.text[:400]
+    assert r.json()["parameters"]["sensor"] == s
+    assert r.json()["parameters"]["servo"]["travel_deg"] == travel
+
+
+def test_the_summary_percentiles_are_the_core_s():
+    """The summary's 95th and 99th percentile pointing errors are the core's, in degrees,
+    under their documented names."""
+    r = run({"scenario": "frigate-ss5-harmonic", "duration_s": 20, **PLATFORM})
+    assert r.status_code == 200, r.text[:400]
+    s = r.json()["summary"]
+    res = core_run(20.0, **{k: v for k, v in convert.simulation_inputs(convert.resolve_parameters(
+        schemas.SimulateRequest.model_validate({"scenario": "frigate-ss5-harmonic", "duration_s": 20,
+                                                **PLATFORM}))).items() if k in ("sensor", "servo", "inhibit")})
+    assert 0 < res.summary.p95_pointing_error < res.summary.p99_pointing_error
+    assert_deg(s["p95_pointing_error_deg"], res.summary.p95_pointing_error)
+    assert_deg(s["p99_pointing_error_deg"], res.summary.p99_pointing_error)

@@ -258,3 +258,33 @@ def test_a_wire_sea_reads_back_as_itself(sea):
             "components": 60, **sea}
     core_motion = convert.motion_to_core(schemas.IrregularMotionIn.model_validate(wire), 3.0)
     assert convert.motion_to_wire(core_motion) == pytest.approx(wire)
+
+
+def test_a_record_whose_times_go_back_is_named_with_its_reason_and_sample():
+    """Times that go back (2 s then 1 s): the 422 names ``motion.t_s`` and says why and
+    where, word for word, with the sample's index in ``ctx``."""
+    m = {"kind": "recorded", "t_s": [0, 2, 1, 5], "roll_deg": [0] * 4, "pitch_deg": [0] * 4, "yaw_deg": [0] * 4}
+    r = run({**FULL, "motion": m})
+    assert r.status_code == 422, r.text
+    assert r.json()["detail"] == [{"type": "value_error", "loc": ["body", "motion", "t_s"],
+                                   "msg": "motion.t_s: times must be strictly increasing; not at sample 2 "
+                                          "(2 then 1 s)", "ctx": {"samples": [2]}}]
+
+
+@pytest.mark.parametrize("column, field", [("surge_m", "motion.surge_m"), ("heave_m", "motion.heave_m"),
+                                           ("roll_deg", "motion.roll_deg")])
+def test_motion_to_core_names_the_wire_column_of_a_core_error(column, field):
+    """``motion_to_core`` renames the core's fields (``motion.surge``) to the wire's
+    (``motion.surge_m``; degrees for angles). Through REST the schema refuses a non-finite
+    sample before the core sees it, so the model is built here without validation
+    (``model_construct``, as a caller building its own models may) to reach the core's check."""
+    from server import convert, schemas
+
+    cols = {"t_s": [0.0, 5.0], "roll_deg": [0.0, 1.0], "pitch_deg": [0.0, 0.0], "yaw_deg": [0.0, 0.0]}
+    cols[column] = [0.0, math.nan]
+    m = schemas.RecordedMotionIn.model_construct(kind="recorded", **{"surge_m": None, "sway_m": None,
+                                                                      "heave_m": None, **cols})
+    with pytest.raises(core.InputError) as exc:
+        convert.motion_to_core(m, 0.0)
+    assert exc.value.field == field
+    assert "finite" in exc.value.reason and list(exc.value.indices) == [1]
