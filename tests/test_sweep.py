@@ -158,6 +158,24 @@ def test_too_many_runs_and_files(tmp_path):
     assert engine.load_spec(js).digest == engine.load_spec(toml).digest
 
 
+def test_a_spec_is_read_as_utf_8_whatever_the_locale(tmp_path):
+    """A spec file is UTF-8 (TOML's encoding, and JSON's), not the locale's: a spec with a
+    degree sign in a comment loads in an interpreter whose locale is ASCII (C locale, no
+    UTF-8 mode), as it would on a Windows machine set to cp1252."""
+    toml = tmp_path / "degrees.toml"
+    toml.write_text("# heading 0° to 180°, 30° steps\nname = \"degrees\"\n[base]\nscenario = \"frigate-ss5\"\n"
+                    "[grid]\n\"track.heading_deg\" = [0, 30]\n", encoding="utf-8")
+    code = ("import locale, sys; from tacan_core.sweep import load_spec; "
+            "print(locale.getpreferredencoding(False), load_spec(sys.argv[1]).runs)")
+    env = {**os.environ, "LC_ALL": "C", "LANG": "C", "PYTHONUTF8": "0", "PYTHONCOERCECLOCALE": "0",
+           "PYTHONPATH": str(REPO)}
+    out = subprocess.run([sys.executable, "-c", code, str(toml)], env=env, capture_output=True, text=True,
+                         timeout=120)
+    assert out.returncode == 0, out.stderr[-2000:]
+    encoding, runs = out.stdout.split()
+    assert encoding != "UTF-8" and runs == "2"
+
+
 def test_nothing_runs_when_the_spec_is_bad(tmp_path):
     out = tmp_path / "out"
     with pytest.raises(SweepSpecError):
