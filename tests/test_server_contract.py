@@ -346,6 +346,12 @@ def test_degrees_exact_round_trips_and_is_short():
     for rad in (0.5, 1.0, 1e-3, 2.0 ** -40, 123.456):
         d = convert.degrees_exact(rad)
         assert math.radians(d) == rad and abs(d - math.degrees(rad)) <= 1e-12 * abs(d)
+    # a decimal that the plain conversion misses in its last digit reads back as written
+    assert math.degrees(math.radians(123.456)) != 123.456
+    assert convert.degrees_exact(math.radians(123.456)) == 123.456
+    assert convert.degrees_exact(math.radians(-56.05)) == -56.05
+    # no negative zero on the wire
+    assert math.copysign(1.0, convert.degrees_exact(-0.0)) == 1.0
 
 
 # ------------------------------------------------------------------ bounded 422

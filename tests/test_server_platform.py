@@ -333,3 +333,29 @@ def test_the_summary_percentiles_are_the_core_s():
     assert 0 < res.summary.p95_pointing_error < res.summary.p99_pointing_error
     assert_deg(s["p95_pointing_error_deg"], res.summary.p95_pointing_error)
     assert_deg(s["p99_pointing_error_deg"], res.summary.p99_pointing_error)
+
+
+def test_per_axis_bias_and_damping_read_and_reach_the_core():
+    """A sensor bias that differs per angle reads as a list (as the noise does); a servo
+    damping that differs on gamma alone reads per axis, and a wire damping reaches the
+    core's ζ per axis (not the 0.7 default)."""
+    wire = convert.sensor_to_wire(core.Sensor(bias=(0.1 * DEG, 0.2 * DEG, 0.0)))
+    assert wire["bias_deg"] == pytest.approx([0.1, 0.2, 0.0], rel=1e-12) and isinstance(wire["bias_deg"], list)
+    servo = convert.servo_to_wire(core.Servo(natural_frequency=2 * math.pi, damping=(0.7, 0.5, 0.7)))
+    assert servo["damping"] == {"alpha": 0.7, "gamma": 0.5, "beta": 0.7}
+    body = {"scenario": "frigate-ss5-harmonic", "duration_s": 1,
+            "servo": {"natural_frequency_hz": 1.0, "damping": {"alpha": 0.5, "gamma": 0.9, "beta": 1.2}}}
+    inputs = convert.simulation_inputs(convert.resolve_parameters(schemas.SimulateRequest.model_validate(body)))
+    np.testing.assert_array_equal(inputs["servo"].axes["zeta"], [0.5, 0.9, 1.2])
+
+
+def test_run_simulation_keeps_the_caller_s_sample_limit():
+    """``convert.run_simulation(inputs, max_samples)`` (the step /simulate, the CLI and sweeps
+    share) refuses a run longer than the limit it is given, naming ``samples``."""
+    body = {"scenario": "frigate-ss5-harmonic", "duration_s": 4, "rate_hz": 25}
+    inputs = convert.simulation_inputs(convert.resolve_parameters(schemas.SimulateRequest.model_validate(body)))
+    with pytest.raises(core.InputError) as exc:
+        convert.run_simulation(inputs, max_samples=50)
+    assert exc.value.field == "samples" and "100 exceeds the limit of 50" in exc.value.reason
+    res, _, _ = convert.run_simulation(inputs, max_samples=100)
+    assert res.t.size == 100

@@ -272,7 +272,8 @@ def test_a_record_whose_times_go_back_is_named_with_its_reason_and_sample():
 
 
 @pytest.mark.parametrize("column, field", [("surge_m", "motion.surge_m"), ("heave_m", "motion.heave_m"),
-                                           ("roll_deg", "motion.roll_deg")])
+                                           ("sway_m", "motion.sway_m"), ("roll_deg", "motion.roll_deg"),
+                                           ("pitch_deg", "motion.pitch_deg"), ("yaw_deg", "motion.yaw_deg")])
 def test_motion_to_core_names_the_wire_column_of_a_core_error(column, field):
     """``motion_to_core`` renames the core's fields (``motion.surge``) to the wire's
     (``motion.surge_m``; degrees for angles). Through REST the schema refuses a non-finite
@@ -288,3 +289,30 @@ def test_motion_to_core_names_the_wire_column_of_a_core_error(column, field):
         convert.motion_to_core(m, 0.0)
     assert exc.value.field == field
     assert "finite" in exc.value.reason and list(exc.value.indices) == [1]
+
+
+@pytest.mark.parametrize("dof, cls", [("pitch", "HarmonicDegIn"), ("heave", "HarmonicMIn")])
+def test_motion_to_core_names_the_degree_of_freedom_of_a_harmonic_error(dof, cls):
+    """A harmonic the core refuses (period 0) is named ``motion.<dof>.period``. The schema
+    refuses a period <= 0 first, so the model is built without validation here, as above."""
+    from server import convert, schemas
+
+    h = getattr(schemas, cls).model_construct(**{"amplitude_deg" if cls == "HarmonicDegIn" else "amplitude_m": 1.0,
+                                                 "period_s": 0.0, "phase_deg": 0.0})
+    m = schemas.HarmonicMotionIn.model_construct(**{**dict.fromkeys(("roll", "pitch", "yaw", "heave", "sway",
+                                                                     "surge")), dof: h})
+    with pytest.raises(core.InputError) as exc:
+        convert.motion_to_core(m, 0.0)
+    assert exc.value.field == f"motion.{dof}.period" and "> 0" in exc.value.reason
+
+
+def test_a_short_record_of_several_samples_names_its_last_time():
+    """A record of three samples, 0 to 1.5 s, against a 2 s run at 10 Hz: the message gives
+    the record's first and last times (not its second), word for word."""
+    body = {**FULL, "duration_s": 2, "rate_hz": 10,
+            "motion": {"kind": "recorded", "t_s": [0, 0.5, 1.5], "roll_deg": [0, 1, 0], "pitch_deg": [0, 0, 0],
+                       "yaw_deg": [0, 0, 0]}}
+    r = run(body)
+    assert r.status_code == 422, r.text
+    assert r.json()["detail"] == [{"type": "value_error", "loc": ["body", "duration_s"],
+                                   "msg": "the recorded motion covers 0 to 1.5 s; the simulation needs 0 to 1.9 s"}]

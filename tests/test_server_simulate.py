@@ -274,3 +274,39 @@ def test_without_translation_compensation_the_bearing_is_decoded_at_the_start_he
     np.testing.assert_allclose(out["columns"]["bearing_error_deg"], np.degrees(stale.bearing_error),
                                rtol=1e-12, atol=1e-12)
     assert np.max(np.abs(np.degrees(stale.bearing_error - true_k.bearing_error))) > 1.0   # 0.5°/s for 4 s
+
+
+def test_the_summary_has_every_documented_figure_and_each_is_the_columns():
+    """/simulate's summary has exactly the fields of ``SummaryOut`` (docs/api.md), and each
+    is recomputed here from the columns of the same answer: a geodetic run with the target
+    below the radio horizon (1 km up at 200 nmi), a slow servo with an acceleration limit on
+    gamma and an inhibit that interrupts transmission. The command's peaks and the
+    saturation fractions, which no column carries, are the core's."""
+    from server import convert
+
+    body = {"scenario": "straight-200nmi", "duration_s": 30, "rate_hz": 20, "target": {"alt_m": 1000},
+            "servo": {"natural_frequency_hz": 0.5, "acceleration_limit_deg_s2": {"gamma": 3}},
+            "inhibit": {"off_above_deg": 0.15, "on_below_deg": 0.1}}
+    r = run(body)
+    assert r.status_code == 200, r.text[:400]
+    s, c = r.json()["summary"], {k: np.asarray(v) for k, v in r.json()["columns"].items()}
+    assert set(s) == set(schemas.SummaryOut.model_fields)
+    err, twist, tx = c["pointing_error_deg"], c["twist_error_deg"], c["transmitting"] > 0.5
+    stops = int(np.count_nonzero(tx[:-1] & ~tx[1:])) + int(not tx[0])
+    want = {"max_pointing_error_deg": err.max(), "rms_pointing_error_deg": np.sqrt(np.mean(err ** 2)),
+            "max_twist_error_deg": np.abs(twist).max(), "rms_twist_error_deg": np.sqrt(np.mean(twist ** 2)),
+            "availability": tx.mean(), "interruptions": stops,
+            "max_bearing_error_deg": np.abs(c["bearing_error_deg"]).max(),
+            "max_elevation_error_deg": np.abs(c["elevation_error_deg"]).max(),
+            "below_horizon_samples": int(c["below_horizon"].sum()),
+            "min_range_m": c["range_m"].min(), "max_range_m": c["range_m"].max()}
+    assert want["interruptions"] > 0 and 0 < want["availability"] < 1
+    assert want["below_horizon_samples"] == c["t_s"].size and want["max_twist_error_deg"] > 0.05
+    for k, v in want.items():
+        assert s[k] == pytest.approx(v, rel=1e-12), k
+    params = convert.resolve_parameters(schemas.SimulateRequest.model_validate(body))
+    res = core.simulate(**convert.simulation_inputs(params))
+    for axis in ("alpha", "gamma", "beta"):
+        assert_deg(s["peak_commanded_acceleration_deg_s2"][axis], res.summary.peak_commanded_acceleration[axis])
+        assert s["acceleration_saturation"][axis] == res.summary.acceleration_saturation[axis]
+    assert s["acceleration_saturation"]["gamma"] > 0
