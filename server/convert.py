@@ -43,14 +43,16 @@ def degrees_exact(rad: float) -> float:
 
     ``math.degrees(math.pi / 3)`` is ``59.99999999999999``, but ``math.radians(60.0)``
     is ``math.pi / 3`` to the last bit: a preset defined as π/3 then reads 60 on the
-    wire and, posted back, gives the core the very same float. When no decimal of up to
-    15 places converts back exactly, the plain conversion is returned.
+    wire and, posted back, gives the core the very same float. The search is over
+    significant digits (1 to 17), so that angles below a degree get as short a decimal
+    as large ones. When no decimal of up to 17 significant digits converts back exactly
+    (about one angle in eight), the plain conversion is returned.
     """
     deg = math.degrees(rad)
     if not math.isfinite(deg):
         return deg
-    for places in range(16):
-        r = round(deg, places)
+    for digits in range(1, 18):
+        r = float(f"{deg:.{digits}g}")
         if math.radians(r) == rad:
             return r + 0.0  # no -0.0
     return deg

@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 import math
 
+import numpy as np
 import pytest
 
 import tacan_core as core
@@ -352,6 +353,26 @@ def test_degrees_exact_round_trips_and_is_short():
     assert convert.degrees_exact(math.radians(-56.05)) == -56.05
     # no negative zero on the wire
     assert math.copysign(1.0, convert.degrees_exact(-0.0)) == 1.0
+    # below a degree too: this angle's plain conversion (0.13417885716215663) does not
+    # convert back, a decimal of 16 significant digits does
+    rad = 0.002341862844042808
+    assert math.radians(math.degrees(rad)) != rad
+    assert convert.degrees_exact(rad) == 0.1341788571621566 and math.radians(0.1341788571621566) == rad
+
+
+def test_degrees_exact_converts_back_whenever_the_plain_conversion_does_and_is_never_longer():
+    """Over 20 000 seeded random angles from 1e-6 to 7 rad: wherever ``math.degrees``
+    converts back exactly, so does ``degrees_exact``, and its decimal is never longer."""
+    rng = np.random.default_rng(11)
+    rads = rng.uniform(-7.0, 7.0, 20_000) * 10.0 ** rng.uniform(-6.0, 0.0, 20_000)
+    for rad in rads.tolist():
+        plain, d = math.degrees(rad), convert.degrees_exact(rad)
+        if math.radians(plain) == rad:
+            assert math.radians(d) == rad, rad
+        if math.radians(d) == rad:
+            assert len(repr(d)) <= len(repr(plain)), rad
+        else:
+            assert d == plain, rad
 
 
 # ------------------------------------------------------------------ bounded 422
