@@ -354,10 +354,12 @@ def place(ship, target=None, *, target_ned=None, earth: str = "wgs84",
     origin = (lat, lon, h) if origin is None else tuple(np.asarray(v, float) for v in origin)
     if (target is None) == (target_ned is None):
         raise InputError(field, "give either a geodetic target or target_ned")
+    # a batch may lie in any one coordinate of the ship or the origin, not only latitude
+    ship_shapes = [v.shape for v in (lat, lon, h, *origin)]
     if target is None:
         tned = as_vector_array(field, target_ned)
         if earth == "flat":
-            shape = np.broadcast_shapes(lat.shape, tned.shape[:-1])
+            shape = np.broadcast_shapes(*ship_shapes, tned.shape[:-1])
             ship_ned = np.broadcast_to(flat_ned(lat, lon, h, *origin), shape + (3,))
             tned = np.broadcast_to(tned, shape + (3,))
             return Placement(ship_ned, tned, tned, np.broadcast_to(origin[2], shape),
@@ -365,7 +367,7 @@ def place(ship, target=None, *, target_ned=None, earth: str = "wgs84",
                              np.broadcast_to(lat, shape), np.zeros(shape), earth, "none")
         target = ned_to_geodetic(tned, *origin)
     tlat, tlon, th = (np.asarray(v, dtype=float) for v in target)
-    shape = np.broadcast_shapes(lat.shape, tlat.shape, tlon.shape, th.shape)
+    shape = np.broadcast_shapes(*ship_shapes, tlat.shape, tlon.shape, th.shape)
     if earth == "flat":
         ship_ned = np.broadcast_to(flat_ned(lat, lon, h, *origin), shape + (3,))
         tned = flat_ned(tlat, tlon, th, *origin) + np.zeros(shape + (3,))

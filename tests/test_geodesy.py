@@ -549,6 +549,31 @@ def test_place_needs_exactly_one_target_and_the_flat_model_has_no_refraction():
     np.testing.assert_array_equal(p.refraction_angle, 0.0)
 
 
+@pytest.mark.parametrize("batched", ["lat", "lon", "h"])
+@pytest.mark.parametrize("earth, form, refraction", [("flat", "ned", "none"), ("flat", "geodetic", "none"),
+                                                    ("wgs84", "ned", "none"), ("wgs84", "geodetic", "4/3")])
+def test_place_broadcasts_a_batch_in_any_one_ship_coordinate(batched, earth, form, refraction):
+    """A batch of ships that differ only in longitude (or only in height, or latitude)
+    against one target: each field of the placement equals the placement of that ship
+    alone (an element-by-element loop, the independent formulation), for both Earth
+    models and both target forms. (The batch's shape once came from the latitude alone,
+    and a batch in longitude or height was refused.)"""
+    base = {"lat": D(56.0), "lon": D(3.0), "h": 12.0}
+    values = {"lat": np.radians([56.0, 56.2, 55.9]), "lon": np.radians([3.0, 3.1, 2.8]),
+              "h": np.array([12.0, 30.0, 0.0])}[batched]
+    target = dict(target_ned=np.array([20e3, 5e3, -3e3])) if form == "ned" else dict(target=(D(56.3), D(3.2), 3e3))
+    ship = tuple(values if k == batched else base[k] for k in ("lat", "lon", "h"))
+    together = geodesy.place(ship, earth=earth, refraction=refraction, **target)
+    for i, v in enumerate(values):
+        alone = geodesy.place(tuple(v if k == batched else base[k] for k in ("lat", "lon", "h")),
+                              earth=earth, refraction=refraction, **target)
+        for name in ("ship", "target", "target_true", "frame_height", "target_height", "latitude",
+                     "refraction_angle"):
+            np.testing.assert_allclose(getattr(together, name)[i], getattr(alone, name), rtol=1e-12, atol=1e-9,
+                                       err_msg=name)
+    assert together.target.shape == (3, 3)
+
+
 def test_path_messages_and_stored_types():
     """A target's latitude is stored as a float; a track's times are checked as ``t``; an
     orbit's direction must be a bool, with that reason."""
