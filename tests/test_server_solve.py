@@ -264,3 +264,63 @@ def test_malformed_json_is_422_and_deep_nesting_is_not_500():
 def test_wrong_content_and_method():
     assert C.post("/solve", content=b"hello", headers={"content-type": "text/plain"}).status_code == 422
     assert C.get("/solve").status_code == 405
+
+
+# ------------------------------------------------------------------ the earth model and the sight
+def test_wgs84_with_a_ned_ship_is_a_422_that_says_why_word_for_word():
+    """docs/api.md (``earth``): "``"wgs84"`` with a NED ship is a 422". NED metres carry no
+    place on the ellipsoid, so the message names the fields a geodetic ship needs and says
+    that NED input is the flat model; the whole detail is checked, word for word."""
+    r = post(body(earth="wgs84"))
+    assert r.status_code == 422, r.text
+    assert r.json()["detail"] == [{"type": "value_error", "loc": ["body", "earth"],
+                                   "msg": "earth 'wgs84' needs a geodetic ship (ship.lat_deg, ship.lon_deg); "
+                                          "NED metres are the flat model"}]
+
+
+def test_a_ned_ship_s_sight_heights_are_minus_z():
+    """docs/api.md: ``sight.antenna_alt_m`` and ``sight.target_alt_m`` are the heights of f
+    and of the target; for a NED ship the frame's origin is at height 0 and z is down, so
+    they are −f_z and −target_m[2] (a target below the plane has a negative height), and on
+    the flat Earth the ray's clearance is the lower of the two. Scalar and batch."""
+    out = post(PAPER_SOLVE).json()
+    assert out["earth"] == "flat"
+    f_z = out["true_platform_centre_m"][2]
+    assert out["sight"]["target_alt_m"] == 150.0
+    assert out["sight"]["antenna_alt_m"] == pytest.approx(-f_z, rel=1e-12)
+    assert out["sight"]["clearance_m"] == pytest.approx(min(-f_z, 150.0), rel=1e-12)
+    assert out["sight"]["refraction_deg"] == 0.0 and out["sight"]["below_horizon"] is False
+    targets = [[1000, 500, -150], [5000, -3000, -800], [-200, 10, 20]]
+    out = post(body(target_m=targets)).json()
+    assert out["samples"] == 3
+    assert out["sight"]["target_alt_m"] == [150.0, 800.0, -20.0]
+    f_z = np.array(out["true_platform_centre_m"])[:, 2]
+    np.testing.assert_allclose(out["sight"]["antenna_alt_m"], -f_z, rtol=1e-12)
+    np.testing.assert_allclose(out["sight"]["clearance_m"], np.minimum(-f_z, [150.0, 800.0, -20.0]), rtol=1e-12)
+
+
+def test_refraction_applies_to_a_ned_target_of_a_geodetic_ship():
+    """docs/api.md: ``refraction: "4/3"`` aims at the apparent elevation, and ``target_m``
+    with a geodetic ship is the target in the NED frame at the ship. The same targets given
+    as ``target_m`` or, converted by pymap3d, as ``target`` lat/lon/alt must see the same
+    non-zero refraction and give the same command; without refraction it is 0."""
+    import pymap3d
+
+    ship = {"lat_deg": 56.0, "lon_deg": 3.0, "alt_m": 0.0, "heading_deg": 20.0, "roll_deg": 8.0}
+    mast = {"offset_m": 12, "bearing_deg": 180, "height_m": 25}
+    ned = [[120000.0, 40000.0, -6000.0], [30000.0, -50000.0, -2000.0]]
+    lat, lon, alt = pymap3d.ned2geodetic(*np.array(ned).T, 56.0, 3.0, 0.0)
+    geo = {"lat_deg": lat.tolist(), "lon_deg": lon.tolist(), "alt_m": alt.tolist()}
+    by_ned = post({"mast": mast, "ship": ship, "target_m": ned, "refraction": "4/3"})
+    by_geo = post({"mast": mast, "ship": ship, "target": geo, "refraction": "4/3"})
+    assert by_ned.status_code == 200 and by_geo.status_code == 200, (by_ned.text, by_geo.text)
+    a, b = by_ned.json(), by_geo.json()
+    assert a["earth"] == "wgs84"
+    refr = np.array(a["sight"]["refraction_deg"])
+    assert (refr > 0.01).all(), refr  # about 0.14 and 0.07 deg at these ranges and heights
+    np.testing.assert_allclose(refr, b["sight"]["refraction_deg"], rtol=1e-9)
+    np.testing.assert_allclose(a["command"]["elevation_deg"], b["command"]["elevation_deg"], rtol=1e-9)
+    plain = post({"mast": mast, "ship": ship, "target_m": ned}).json()
+    assert plain["sight"]["refraction_deg"] == [0.0, 0.0]
+    np.testing.assert_allclose(np.array(a["command"]["elevation_deg"]) - plain["command"]["elevation_deg"],
+                               refr, rtol=1e-3)  # f is 25 m from h, the targets 50 km+ away
