@@ -324,3 +324,26 @@ def test_refraction_applies_to_a_ned_target_of_a_geodetic_ship():
     assert plain["sight"]["refraction_deg"] == [0.0, 0.0]
     np.testing.assert_allclose(np.array(a["command"]["elevation_deg"]) - plain["command"]["elevation_deg"],
                                refr, rtol=1e-3)  # f is 25 m from h, the targets 50 km+ away
+
+
+@pytest.mark.parametrize("earth, target", [
+    ("flat", {"target_m": [20000.0, 5000.0, -3000.0]}),
+    ("flat", {"target": {"lat_deg": 56.3, "lon_deg": 3.2, "alt_m": 3000.0}}),
+    ("wgs84", {"target": {"lat_deg": 56.3, "lon_deg": 3.2, "alt_m": 3000.0}}),
+])
+@pytest.mark.parametrize("field, values", [("lon_deg", [3.0, 3.1, 2.8]), ("alt_m", [12.0, 30.0, 0.0])])
+def test_a_batch_in_one_ship_coordinate_is_each_ship_alone(earth, target, field, values):
+    """A batch of geodetic ships that differ only in longitude, or only in height, against
+    one target: a 200 whose every output equals the answer for that ship alone (once a
+    422: the batch's shape came from the latitude alone)."""
+    ship = {"lat_deg": 56.0, "lon_deg": 3.0, "alt_m": 12.0, "heading_deg": 30.0, "roll_deg": 4.0}
+    body = {"mast": {"offset_m": 10, "bearing_deg": 180, "height_m": 25}, "earth": earth, **target}
+    r = C.post("/solve", json={**body, "ship": {**ship, field: values}})
+    assert r.status_code == 200, r.text[:400]
+    out = r.json()
+    for i, v in enumerate(values):
+        alone = C.post("/solve", json={**body, "ship": {**ship, field: v}}).json()
+        for group in ("command", "sight", "aircraft"):
+            for k, want in alone[group].items():
+                assert out[group][k][i] == pytest.approx(want, rel=1e-12, abs=1e-9), (group, k)
+        assert out["range_m"][i] == pytest.approx(alone["range_m"], rel=1e-12)
