@@ -512,3 +512,237 @@ def test_a_waypoint_track_without_a_preset_or_height_is_at_sea_level():
     params = convert.resolve_parameters(schemas.SimulateRequest.model_validate(body))
     track = convert.simulation_inputs(params)["track"]
     assert isinstance(track, core.WaypointTrack) and track.height == 0.0
+
+
+def _params_and_inputs(body):
+    """``convert.resolve_parameters`` of a /simulate body and the core inputs it gives."""
+    from server import convert, schemas
+
+    params = convert.resolve_parameters(schemas.SimulateRequest.model_validate(body))
+    return params, convert.simulation_inputs(params)
+
+
+def _loc_msg(r):
+    assert r.status_code == 422, r.text[:400]
+    return [(tuple(d["loc"]), d["msg"]) for d in r.json()["detail"]]
+
+
+def test_a_new_ned_position_on_a_flat_preset_keeps_its_earth():
+    """A flat preset given another ``track.position_m`` stays in its form: no switch of form,
+    so its ``earth: "flat"`` and ``refraction: "none"`` are echoed as they were (only a
+    switch to the other form lets the Earth model default to the new form's), and the ship
+    starts at the new position, sailing north at the preset's 15 kn."""
+    r = simulate({"scenario": "frigate-ss5", "duration_s": 1.0, "rate_hz": 2.0,
+                  "track": {"position_m": [100.0, -50.0, 0.0]}})
+    assert r.status_code == 200, r.text[:400]
+    p = r.json()["parameters"]
+    assert (p["earth"], p["refraction"], p["track"]["position_m"]) == ("flat", "none", [100.0, -50.0, 0.0])
+    col = r.json()["columns"]
+    v = 15 * 1852 / 3600
+    np.testing.assert_allclose(col["h_x_m"], 100.0 + v * np.asarray(col["t_s"]), rtol=1e-12)
+    np.testing.assert_allclose(col["h_y_m"], -50.0, rtol=1e-12)
+
+
+def test_a_ned_position_on_a_geodetic_preset_keeps_its_course_and_speed(monkeypatch):
+    """A geodetic start-point preset given ``track.position_m`` becomes a flat track that
+    keeps the preset's course (as its heading) and speed: a preset sailing 30° at 15 kn
+    (registered here: the built-in ones sail north) moves the ship v t (cos 30°, sin 30°)
+    from the new position."""
+    sc = core.SCENARIOS["straight-200nmi"]
+    monkeypatch.setitem(core.SCENARIOS, "test-course-30", dataclasses.replace(
+        sc, name="test-course-30", track=dataclasses.replace(sc.track, course=math.radians(30.0))))
+    r = simulate({"scenario": "test-course-30", "duration_s": 1.0, "rate_hz": 2.0,
+                  "track": {"position_m": [0.0, 0.0, 0.0]}, "target": {"position_m": [3000.0, 0.0, -500.0]}})
+    assert r.status_code == 200, r.text[:400]
+    tr = r.json()["parameters"]["track"]
+    v = 15 * 1852 / 3600
+    assert tr["heading_deg"] == pytest.approx(30.0, rel=1e-12) and tr["speed_mps"] == pytest.approx(v, rel=1e-12)
+    col = r.json()["columns"]
+    t = np.asarray(col["t_s"])
+    np.testing.assert_allclose(col["h_x_m"], v * t * math.cos(math.radians(30.0)), rtol=1e-12)
+    np.testing.assert_allclose(col["h_y_m"], v * t * math.sin(math.radians(30.0)), rtol=1e-12)
+
+
+def test_waypoints_on_a_start_point_preset_keep_its_speed_and_height(monkeypatch):
+    """A start-point preset given only ``track.waypoints_deg`` sails them at the preset's
+    speed and height (the waypoints replace only its lat_deg/lon_deg): a preset at 6 m/s and
+    12 m (registered here) reaches the core waypoint track with both."""
+    sc = core.SCENARIOS["orbit-100nmi"]
+    monkeypatch.setitem(core.SCENARIOS, "test-start-point", dataclasses.replace(
+        sc, name="test-start-point", track=dataclasses.replace(sc.track, speed=6.0, height=12.0)))
+    wps = [[56.0, 3.0], [56.1, 3.0]]
+    params, inputs = _params_and_inputs({"scenario": "test-start-point", "duration_s": 1.0,
+                                         "track": {"waypoints_deg": wps}})
+    assert (params.track.waypoints_deg, params.track.lat_deg, params.track.speed_mps, params.track.alt_m) == \
+        (wps, None, 6.0, 12.0)
+    t = inputs["track"]
+    assert isinstance(t, core.WaypointTrack) and (t.speed, t.height) == (6.0, 12.0)
+
+
+@pytest.mark.parametrize("half", [{"lat_deg": 56.0}, {"lon_deg": 3.0}])
+def test_half_a_start_point_on_a_waypoint_preset_asks_for_the_other_half(monkeypatch, half):
+    """A waypoint preset given only ``lat_deg`` (or only ``lon_deg``) is switching to a start
+    point: the waypoints go, and the 422 says a start point needs both, word for word (not
+    that two forms were given)."""
+    _turning_presets(monkeypatch)
+    r = simulate({"scenario": "test-waypoints-turning", "duration_s": 1.0, "track": half})
+    assert _loc_msg(r) == [(("body", "track"), "Value error, a geodetic track needs lat_deg and lon_deg")]
+
+
+def test_an_explicit_earth_keeps_the_preset_s_refraction():
+    """A geodetic preset with 4/3-Earth refraction switched to a NED track: without ``earth``
+    both the Earth model and the refraction follow the new form (flat, none); with an
+    explicit ``earth`` the request takes the Earth model over and the preset's refraction
+    stays, so ``earth: "flat"`` alone is the 422 of refraction off the geodetic model, word
+    for word, and runs once ``refraction: "none"`` is given too."""
+    body = {"scenario": "straight-200nmi", "duration_s": 1.0, "track": {"position_m": [0.0, 0.0, 0.0]},
+            "target": {"position_m": [3000.0, 0.0, -500.0]}}
+    assert simulate(body).json()["parameters"]["refraction"] == "none"
+    assert _loc_msg(simulate({**body, "earth": "flat"})) == \
+        [(("body", "refraction"), "refraction needs a geodetic track and earth 'wgs84'")]
+    r = simulate({**body, "earth": "flat", "refraction": "none"})
+    assert r.status_code == 200, r.text[:400]
+    assert (r.json()["parameters"]["earth"], r.json()["parameters"]["refraction"]) == ("flat", "none")
+
+
+def test_a_null_field_of_another_kind_does_not_change_the_target_s_kind():
+    """A target override whose only fields outside the preset's kind are null (as in a
+    ``parameters`` echo, which lists every field) says nothing about the kind: an orbit
+    given a centre latitude and ``course_deg: null`` stays that orbit, radius, speed and
+    centre longitude kept."""
+    sc = core.SCENARIOS["orbit-100nmi"]
+    params, inputs = _params_and_inputs({"scenario": "orbit-100nmi", "duration_s": 1.0,
+                                         "target": {"lat_deg": 55.5, "course_deg": None, "radial_deg": None}})
+    assert (params.target.kind, params.target.lat_deg, params.target.radius_m) == ("orbit", 55.5, 20000.0)
+    t = inputs["target"]
+    assert isinstance(t, core.Orbit)
+    assert (t.latitude, t.longitude, t.radius, t.speed) == \
+        (math.radians(55.5), sc.target.longitude, sc.target.radius, sc.target.speed)
+
+
+def test_every_field_of_the_preset_s_kind_merges_into_it():
+    """A target override giving all six fields of a straight leg on a straight-leg preset is
+    that straight leg (the preset's own kind, so no switch to the 'fixed' its ``lat_deg``
+    would imply on its own), each value reaching the core target."""
+    tg = {"lat_deg": 55.9, "lon_deg": 8.9, "alt_m": 9000.0, "course_deg": 170.0, "speed_mps": 200.0,
+          "climb_mps": 1.5}
+    params, inputs = _params_and_inputs({"scenario": "straight-200nmi", "duration_s": 1.0, "target": tg})
+    assert params.target.kind == "straight"
+    t = inputs["target"]
+    assert isinstance(t, core.StraightLeg)
+    assert (t.latitude, t.longitude, t.height, t.course, t.speed, t.climb_rate) == \
+        (math.radians(55.9), math.radians(8.9), 9000.0, math.radians(170.0), 200.0, 1.5)
+
+
+def test_a_target_of_another_kind_takes_the_documented_defaults():
+    """A target of another kind replaces the preset's, so its omitted fields take the
+    documented defaults (docs/api.md), not the preset's: a fixed point without ``alt_m`` is
+    at height 0; a straight leg without course, speed or climb is still (0, 0, 0); an orbit
+    without ``clockwise`` or ``start_bearing_deg`` circles clockwise from bearing 0; an
+    approach without ``touchdown_height_m`` ends at the ship's centre (0)."""
+    point = {"lat_deg": 56.5, "lon_deg": 4.0}
+    _, inp = _params_and_inputs({"scenario": "approach-20nmi", "duration_s": 1.0,
+                                 "target": {"kind": "fixed", **point}})
+    assert isinstance(inp["target"], core.GeodeticTarget) and inp["target"].height == 0.0
+    _, inp = _params_and_inputs({"scenario": "approach-20nmi", "duration_s": 1.0,
+                                 "target": {"kind": "straight", **point}})
+    t = inp["target"]
+    assert isinstance(t, core.StraightLeg) and (t.height, t.course, t.speed, t.climb_rate) == (0.0, 0.0, 0.0, 0.0)
+    _, inp = _params_and_inputs({"scenario": "approach-20nmi", "duration_s": 1.0,
+                                 "target": {"kind": "orbit", **point, "radius_m": 15000.0, "speed_mps": 120.0}})
+    t = inp["target"]
+    assert isinstance(t, core.Orbit) and (t.clockwise, t.start_bearing, t.height) == (True, 0.0, 0.0)
+    _, inp = _params_and_inputs({"scenario": "orbit-100nmi", "duration_s": 1.0,
+                                 "target": {"kind": "approach", "radial_deg": 90.0, "start_range_m": 20000.0,
+                                            "glide_deg": 3.0, "speed_mps": 70.0}})
+    t = inp["target"]
+    assert isinstance(t, core.Approach) and t.touchdown_height == 0.0
+
+
+def test_an_orbit_s_start_bearing_reaches_the_core():
+    """``target.start_bearing_deg`` on the orbit preset is the core orbit's start bearing
+    [rad]: the aircraft starts due east of the centre, ``radius_m`` away (pymap3d)."""
+    sc = core.SCENARIOS["orbit-100nmi"]
+    _, inp = _params_and_inputs({"scenario": "orbit-100nmi", "duration_s": 1.0,
+                                 "target": {"start_bearing_deg": 90.0}})
+    t = inp["target"]
+    assert isinstance(t, core.Orbit) and t.start_bearing == math.radians(90.0)
+    r = simulate({"scenario": "orbit-100nmi", "duration_s": 1.0, "target": {"start_bearing_deg": 90.0}})
+    assert r.status_code == 200, r.text[:400]
+    lat, lon = vincenty.vreckon(math.degrees(sc.target.latitude), math.degrees(sc.target.longitude),
+                                sc.target.radius, 90.0)
+    _, _, srange = pm.geodetic2aer(float(lat), float(lon), sc.target.height, 56.0, 3.0, 0.0)
+    assert r.json()["columns"]["range_m"][0] == pytest.approx(float(srange), rel=1e-3)
+
+
+def test_a_negative_waypoint_turn_rate_says_why_word_for_word():
+    """A negative ``turn_rate_deg_s`` on a waypoint track is a 422 naming it whose message
+    says the sign comes from the legs and what to give instead (docs/api.md)."""
+    r = simulate({"scenario": "orbit-100nmi", "duration_s": 1.0,
+                  "track": {"waypoints_deg": [[56.0, 3.0], [56.1, 3.0]], "speed_mps": 10.0, "turn_rate_deg_s": -1.5}})
+    assert _loc_msg(r) == [(("body", "track", "turn_rate_deg_s"),
+                            "a waypoint track turns the way its legs go: give the turn rate's size, > 0, "
+                            "or 0 for a step of course at each waypoint, got -1.5 deg/s")]
+
+
+def test_a_waypoint_track_s_earth_and_refraction_reach_the_core():
+    """A waypoint track on the 4/3-Earth preset keeps that refraction, and with
+    ``earth: "flat"`` sails the flat model: the core waypoint track has both, and the
+    refraction column is positive with 4/3, and on the flat Earth the elevations are those
+    of the core's flat waypoint track (at the preset's speed, which the sea's encounter
+    frequencies follow)."""
+    v = 15 * 1852 / 3600
+    wp = {"waypoints_deg": [[56.0, 3.0], [56.1, 3.0]], "speed_mps": v}
+    _, inp = _params_and_inputs({"scenario": "straight-200nmi", "duration_s": 1.0, "track": wp})
+    assert isinstance(inp["track"], core.WaypointTrack)
+    assert (inp["track"].earth, inp["track"].refraction) == ("wgs84", "4/3")
+    _, inp = _params_and_inputs({"scenario": "orbit-100nmi", "duration_s": 1.0, "track": wp, "earth": "flat"})
+    assert (inp["track"].earth, inp["track"].refraction) == ("flat", "none")
+    refr = simulate({"scenario": "straight-200nmi", "duration_s": 1.0, "track": wp}).json()["columns"]
+    assert min(refr["refraction_deg"]) > 0.0
+    flat = simulate({"scenario": "orbit-100nmi", "duration_s": 1.0, "track": wp, "earth": "flat"}).json()["columns"]
+    sc = core.SCENARIOS["orbit-100nmi"]
+    geo = dataclasses.replace(sc, duration=1.0, track=core.WaypointTrack(
+        waypoints=_deg_pairs(wp["waypoints_deg"]), speed=v, earth="flat"))
+    seen, _ = core.observe(geo.track, geo.target, geo.run())
+    np.testing.assert_allclose(flat["true_elevation_deg"], np.degrees(seen.elevation), rtol=1e-9)
+
+
+def test_a_start_point_without_a_height_is_at_sea_level():
+    """A start-point track without ``alt_m`` is at height 0 in the core: in a full body
+    without a preset, and on a flat preset moved onto the ellipsoid (whose NED track has no
+    height to keep)."""
+    from server import convert
+
+    body = convert.scenario_to_wire(core.SCENARIOS["orbit-100nmi"])
+    for k in ("name", "description"):
+        body.pop(k)
+    body.update(duration_s=1.0, rate_hz=2.0, motion={"kind": "harmonic"},
+                track={"lat_deg": 56.0, "lon_deg": 3.0, "heading_deg": 0.0, "speed_mps": 5.0})
+    params, inp = _params_and_inputs(body)
+    assert params.track.alt_m is None
+    assert isinstance(inp["track"], core.GeodeticTrack) and inp["track"].height == 0.0
+    params, inp = _params_and_inputs({"scenario": "frigate-ss5", "duration_s": 1.0,
+                                      "track": {"lat_deg": 40.0, "lon_deg": -70.0}})
+    assert params.track.alt_m is None
+    assert isinstance(inp["track"], core.GeodeticTrack) and inp["track"].height == 0.0
+
+
+def test_a_waypoint_preset_without_turns_reads_back_a_zero_turn_rate(monkeypatch):
+    """A preset whose waypoint track steps its course (no turn rate; registered here) reads
+    back ``turn_rate_deg_s: 0`` on GET /scenarios/{name}, the wire's "step of course", and
+    runs from the preset with that step: the heading column jumps by the 90° between the
+    legs in one sample."""
+    wps = [[56.0, 3.0], [56.05, 3.0], [56.05, 3.1]]
+    geo = core.SCENARIOS["orbit-100nmi"]
+    monkeypatch.setitem(core.SCENARIOS, "test-waypoints-steps", dataclasses.replace(
+        geo, name="test-waypoints-steps", track=core.WaypointTrack(waypoints=_deg_pairs(wps), speed=10.0)))
+    r = C.get("/scenarios/test-waypoints-steps")
+    assert r.status_code == 200, r.text[:400]
+    assert r.json()["track"] == {"waypoints_deg": wps, "alt_m": 0.0, "heading_deg": 0.0, "speed_mps": 10.0,
+                                 "turn_rate_deg_s": 0.0}
+    r = simulate({"scenario": "test-waypoints-steps", "duration_s": 620.0, "rate_hz": 2.0})
+    assert r.status_code == 200, r.text[:400]
+    assert r.json()["parameters"]["track"]["turn_rate_deg_s"] == 0.0
+    steps = np.diff(np.unwrap(np.radians(r.json()["columns"]["heading_deg"])))
+    assert np.max(np.abs(steps)) == pytest.approx(math.pi / 2, abs=0.01)
