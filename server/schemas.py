@@ -859,9 +859,11 @@ class SimulateRequest(_SimulationOverrides):
 
     Objects merge field by field into the preset (``{"mast": {"height_m": 40}}`` keeps
     the preset's offset and bearing); a motion entry set to null removes that motion.
-    Null is accepted only where it is a value (a motion entry, ``scenario``); to keep
-    a preset's value, omit the field. Without ``scenario`` every required parameter
-    must be given.
+    Null is accepted only where the full parameters allow it (a motion entry,
+    ``scenario``, ``earth``, and the optional fields of a track or target such as
+    ``track.alt_m`` or ``target.course_deg``), with the meaning it has there; a
+    required field is refused as null. To keep a preset's value, omit the field.
+    Without ``scenario`` every required parameter must be given.
     """
 
     model_config = ConfigDict(extra="forbid", json_schema_extra={"examples": _SIMULATE_EXAMPLES})
