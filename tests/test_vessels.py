@@ -351,6 +351,26 @@ def test_parametric_heave_follows_an_infinitely_long_wave(speed):
     np.testing.assert_allclose(v.rao(np.full(5, 1e-4), heading, speed)[2], -1.0, rtol=1e-5)
 
 
+def test_parametric_rao_is_continuous_through_zero_encounter_frequency():
+    """A following sea overtaken at its own phase speed (U = g / ω, cos β = 1) meets the
+    ship at zero encounter frequency (α = 1 − U ω / g = 0): the RAOs there are the limit of
+    their neighbours (the damping terms a² / (k B αⁿ) tend to 0 as α → 0, since
+    a ≈ k B α²), finite, and computed without a RuntimeWarning; so is ω = 0."""
+    import warnings
+
+    v = ParametricVessel("x", "", 120.0, 14.0, 4.5, 0.6, 1.3, 0.1)
+    omega = 0.8
+    speed = GRAVITY / omega
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        at = v.rao(np.array([omega]), 0.0, speed)[:, 0]
+        v.rao(np.array([0.0, omega]), np.array([0.0, math.pi]), 3.0)
+    for rel in (1e-6, -1e-6):
+        near = v.rao(np.array([omega]), 0.0, speed * (1 + rel))[:, 0]
+        np.testing.assert_allclose(at, near, rtol=1e-5, atol=1e-12)
+    assert abs(at[2]) > 0.01                        # a real heave response to compare
+
+
 def test_vessel_file_messages_name_what_was_found_and_what_is_missing(tmp_path):
     """The variables found are listed; five amplitude arrays with six phases are refused."""
     import copy
