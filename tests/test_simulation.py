@@ -195,3 +195,16 @@ def test_solve_at_is_simulate_at_those_times():
     np.testing.assert_array_equal(target, res.target[[0, 37, 99]])
     stale = solve(sc.mast, ship, target, reference=reference_state(sc.track))
     np.testing.assert_array_equal(sol.pointing_error, stale.pointing_error)
+
+
+@pytest.mark.parametrize("field", ["sensor", "servo", "inhibit"])
+def test_a_platform_setting_of_the_wrong_type_is_named(field):
+    """``simulate(sensor=..., servo=..., inhibit=...)`` takes its own types or None: anything
+    else is an ``InputError`` naming that argument and what it got."""
+    from tacan_core import InputError
+
+    sc = SCENARIOS["frigate-ss5-harmonic"]
+    kind = {"sensor": "Sensor", "servo": "Servo", "inhibit": "Inhibit"}[field]
+    with pytest.raises(InputError) as err:
+        simulate(sc.mast, sc.track, sc.motion, sc.target, 1.0, 10.0, **{field: "fast"})
+    assert (err.value.field, err.value.reason) == (field, f"expected a {kind} or None, got str")

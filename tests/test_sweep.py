@@ -455,3 +455,26 @@ def test_flatten_joins_nested_keys_with_dots():
     assert engine.flatten({"max_deg": 1.5, "peak": {"alpha": 1, "gamma": {"x": 2, "y": None}}, "n": 3}) == \
         {"max_deg": 1.5, "peak.alpha": 1, "peak.gamma.x": 2, "peak.gamma.y": None, "n": 3}
     assert engine.flatten({"a": {}}) == {} and engine.flatten({"a": {"b": 1}}, "pre.") == {"pre.a.b": 1}
+
+
+def test_a_block_table_keeps_the_run_and_grid_columns_and_each_output_once():
+    """A block's Arrow table is ``run``, the grid columns, then each output once, in the
+    order first met. An output that reuses the name of ``run`` or of a grid column (a run
+    function of one's own may echo its parameters) cannot overwrite them: the table holds
+    the run numbers and the swept values."""
+    spec = engine.parse_spec({"name": "t", "grid": {"mast.height_m": [20.0, 30.5]}})
+    rows = {0: {"run": 99, "mast.height_m": -1.0, "max_deg": 0.5},
+            1: {"max_deg": 0.25, "extra": "x", "run": 98}}
+    table = engine._block_table(spec, 0, rows)
+    assert table.column_names == ["run", "mast.height_m", "max_deg", "extra"]
+    assert table.column("run").to_pylist() == [0, 1]
+    assert table.column("mast.height_m").to_pylist() == [20.0, 30.5]
+    assert table.column("max_deg").to_pylist() == [0.5, 0.25]
+    assert table.column("extra").to_pylist() == [None, "x"]
+
+
+def test_a_blank_spec_name_is_refused_with_its_reason():
+    for name in ("", "   ", 3):
+        with pytest.raises(SweepSpecError) as err:
+            engine.parse_spec({**SMALL, "name": name})
+        assert (err.value.field, err.value.reason) == ("name", "must be a non-empty string")
