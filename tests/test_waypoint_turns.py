@@ -223,3 +223,13 @@ def test_a_reversal_after_a_good_turn_is_named_by_its_waypoint():
         WaypointTrack(wps, 10.0, turn_rate=D(1.0))
     assert err.value.field == "track.turn_rate" and err.value.indices == (2,)
     assert err.value.reason.endswith("at waypoint 2 cannot be flown by (a reversal)")
+
+
+def test_the_turn_rate_is_stored_as_the_checked_float():
+    """A turn rate given as an integer or a numpy float32 is stored as the Python float the
+    check returns, as every other checked field of the tracks is (what the wire writes
+    back and what equality and hashing of the frozen track see)."""
+    wps = [(0.0, 0.0), (0.01, 0.0), (0.01, 0.01)]
+    for given, want in ((1, 1.0), (np.float32(0.5), 0.5)):
+        tr = WaypointTrack(wps, 5.0, turn_rate=given)
+        assert type(tr.turn_rate) is float and tr.turn_rate == want
