@@ -278,3 +278,18 @@ def test_unsupported_array_classes_are_refused_by_name(tmp_path, cls, kind):
         read_mat(path, field="vessel")
     assert err.value.field == "vessel"
     assert err.value.reason == f"variable 'v': {kind} are not supported"
+
+
+def test_a_file_of_a_header_and_no_variables_reads_as_empty(tmp_path):
+    """A MAT-file saved with no variables is its 128-byte header alone (as scipy writes
+    it): it reads as no variables, as scipy reads it, not as a file too short."""
+    path = tmp_path / "empty.mat"
+    scipy_io.savemat(path, {})
+    assert len(path.read_bytes()) == 128
+    theirs = {k: v for k, v in scipy_io.loadmat(path).items() if not k.startswith("__")}
+    assert read_mat(path) == theirs == {}
+    path.write_bytes(_header(">"))
+    assert read_mat(path) == {}
+    path.write_bytes(_header("<")[:127])
+    with pytest.raises(InputError, match="too short"):
+        read_mat(path)

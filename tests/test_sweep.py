@@ -478,3 +478,108 @@ def test_a_blank_spec_name_is_refused_with_its_reason():
         with pytest.raises(SweepSpecError) as err:
             engine.parse_spec({**SMALL, "name": name})
         assert (err.value.field, err.value.reason) == ("name", "must be a non-empty string")
+
+
+def test_a_spec_value_that_is_not_json_data_is_refused_and_null_is_kept(tmp_path):
+    """A spec is JSON data so that it has one canonical form (its digest decides resumes):
+    a TOML date in the base or the grid is refused, naming where it is and its type, while
+    JSON's null is data like any other and is kept as None."""
+    toml = tmp_path / "dated.toml"
+    toml.write_text('[base]\nscenario = "frigate-ss5"\n[base.log]\nstart = 1979-05-27\n'
+                    '[grid]\n"mast.height_m" = [20]\n', encoding="utf-8")
+    with pytest.raises(SweepSpecError) as err:
+        engine.load_spec(toml)
+    assert (err.value.field, err.value.reason) == (
+        "base.log.start", "must be JSON data (number, string, bool, list, object), got date")
+    toml.write_text('[base]\nscenario = "frigate-ss5"\n[grid]\n"x" = [1979-05-27T07:32:00Z]\n', encoding="utf-8")
+    with pytest.raises(SweepSpecError) as err:
+        engine.load_spec(toml)
+    assert (err.value.field, err.value.reason) == (
+        'grid["x"][0]', "must be JSON data (number, string, bool, list, object), got datetime")
+    spec = engine.parse_spec({"base": {"target": None, "mast": {"height_m": None}}, "grid": {"x": [None, 1]}})
+    assert spec.base == {"target": None, "mast": {"height_m": None}} and spec.grid == {"x": [None, 1]}
+    assert spec.request(0) == {"target": None, "mast": {"height_m": None}, "x": None}
+
+
+def _fail_run(request):
+    raise AssertionError(f"a run was started for {request}")
+
+
+def test_a_sweep_whose_blocks_are_all_on_disk_is_read_back_without_running(tmp_path):
+    """Running a sweep again on a directory that holds all its blocks (a finished sweep, or
+    one resumed after its last block was written) runs nothing and connects to nothing:
+    the table comes from the files. Each block file, and the table read back, carry the
+    spec (as ``SweepSpec.as_dict``) and the package version in their schema metadata, as
+    ``read_results`` documents; the table has no block index."""
+    spec = engine.parse_spec({"name": "on-disk", "block_runs": 2, "base": {"scenario": "frigate-ss5"},
+                              "grid": {"mast.height_m": [20, 30.5, 40]}})
+    out = tmp_path / "out"
+    engine.prepare_dir(out, spec)
+    rows = {0: {"peak": 1.0}, 1: {"peak": 2.5}, 2: {"peak": 4.0}}
+    engine._write_block(out, spec, 0, {i: rows[i] for i in (0, 1)})
+    engine._write_block(out, spec, 1, {2: rows[2]})
+    for p in sorted(out.glob("block-*.parquet")):
+        meta = pq.read_schema(p).metadata
+        assert json.loads(meta[b"tacan.sweep.spec"]) == spec.as_dict(), p.name
+        assert meta[b"tacan.sweep.digest"].decode() == spec.digest
+        assert meta[b"tacan.version"].decode() == core.__version__
+    # a scheduler address nothing listens on: connecting to it would fail
+    table = engine.run_sweep(spec, _fail_run, out, scheduler="tcp://127.0.0.1:9")
+    assert table.to_pylist() == [{"run": 0, "mast.height_m": 20.0, "peak": 1.0},
+                                 {"run": 1, "mast.height_m": 30.5, "peak": 2.5},
+                                 {"run": 2, "mast.height_m": 40.0, "peak": 4.0}]
+    meta = table.schema.metadata
+    assert json.loads(meta[b"tacan.sweep.spec"]) == spec.as_dict()
+    assert meta[b"tacan.version"].decode() == core.__version__ and b"tacan.sweep.block" not in meta
+    assert engine.sweep_state(out) == {"name": "on-disk", "runs": 3, "runs_done": 3, "blocks": 2,
+                                       "blocks_done": 2}
+
+
+def test_a_local_cluster_has_the_workers_asked_for_one_thread_each():
+    """``local_cluster(n)`` starts n worker processes of one thread each, whatever the
+    number of cores (``--workers 1`` is how a user keeps a sweep off the other cores)."""
+    _no_cluster_under_mutmut()
+    with engine.local_cluster(1) as cluster, distributed.Client(cluster) as c:
+        assert list(c.nthreads().values()) == [1]
+        assert len(cluster.workers) == 1
+
+
+_LOST_WORKER = """
+import logging, os, signal, sys, time
+import distributed
+from tacan_core import sweep as engine
+
+if __name__ == "__main__":
+    with engine.local_cluster(1) as cluster, distributed.Client(cluster) as c:
+        (old,) = c.run(os.getpid).values()
+        os.kill(old, signal.SIGKILL)
+        deadline = time.monotonic() + 60  # a failsafe: we wait for the restarted worker
+        while True:
+            try:
+                pids = list(c.run(os.getpid).values())
+            except Exception:
+                pids = []
+            if pids and old not in pids:
+                break
+            assert time.monotonic() < deadline, "the nanny never restarted the worker"
+            time.sleep(0.05)
+        print("restarted", len(pids), flush=True)
+        logging.getLogger("distributed.scheduler").critical("probe: a critical message")
+"""
+
+
+def test_a_lost_worker_is_redone_without_log_lines_on_stderr(tmp_path):
+    """The local cluster's processes log only critical messages (``local_cluster``'s
+    docstring): a worker killed and restarted leaves no warning or error lines of
+    distributed's on the user's terminal, while a critical message still reaches it (so
+    the check sees the stream the logs go to)."""
+    import re
+
+    script = tmp_path / "lost_worker.py"
+    script.write_text(_LOST_WORKER, encoding="utf-8")
+    out = subprocess.run([sys.executable, str(script)], cwd=tmp_path, capture_output=True, text=True,
+                         env={**os.environ, "PYTHONPATH": str(REPO)}, timeout=180)
+    assert out.returncode == 0, out.stderr[-3000:]
+    assert out.stdout.strip() == "restarted 1"
+    logged = re.findall(r" - (distributed\.[\w.]+) - (\w+) - (.*)", out.stderr)
+    assert logged == [("distributed.scheduler", "CRITICAL", "probe: a critical message")], out.stderr[-3000:]

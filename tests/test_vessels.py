@@ -389,3 +389,42 @@ def test_vessel_file_messages_name_what_was_found_and_what_is_missing(tmp_path):
     short["motionRAO"]["amp"] = short["motionRAO"]["amp"][:5]
     with pytest.raises(InputError, match="must hold 6 arrays"):
         rao_from_mss(short, "short")
+
+
+def test_an_unknown_vessel_names_the_field_and_the_known_vessels():
+    """``vessel(name)`` for a name that is not bundled raises InputError on field
+    ``vessel`` (what the server maps to its own field) listing the bundled names."""
+    from tacan_core.vessels import vessel
+
+    with pytest.raises(InputError) as err:
+        vessel("titanic")
+    assert (err.value.field, err.value.reason) == ("vessel", "unknown vessel 'titanic'; known: supply, s175, frigate")
+
+
+class _Payload:
+    """Unpickling this creates the file it names (a stand-in for code an untrusted file runs)."""
+
+    def __init__(self, path):
+        self.path = str(path)
+
+    def __reduce__(self):
+        return (Path.touch, (Path(self.path),))
+
+
+def test_a_table_file_holding_pickled_objects_is_not_unpickled(tmp_path):
+    """``TableVessel.from_npz`` reads plain arrays only: a ``.npz`` whose RAO array is a
+    pickled object array (a file from elsewhere) is refused and nothing in it runs."""
+    from tacan_core.vessels import TableVessel
+
+    good = tmp_path / "good.npz"
+    waves.vessel("supply").to_npz(good)
+    with np.load(good) as z:
+        arrays = dict(z)
+    ran = tmp_path / "ran"
+    arrays["rao"] = np.array([_Payload(ran)], dtype=object)
+    bad = tmp_path / "bad.npz"
+    np.savez(bad, **arrays)
+    assert TableVessel.from_npz(good).rao_table.shape == waves.vessel("supply").rao_table.shape
+    with pytest.raises(ValueError):
+        TableVessel.from_npz(bad)
+    assert not ran.exists()
