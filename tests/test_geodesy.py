@@ -595,3 +595,55 @@ def test_isometric_latitude_and_radio_horizon_of_float32_inputs_in_double():
     got = geodesy.radio_horizon_distance(h, 0.0, 6.371e6)
     want = geodesy.radio_horizon_distance(h.astype(float), 0.0, 6.371e6)
     np.testing.assert_allclose(got, want, rtol=1e-14, atol=0)
+
+
+def test_effective_elevation_of_float32_heights_is_computed_in_double_precision():
+    """Heights read from a float32 file (25 m and 3000 m are exact in float32) give the same
+    elevation as the same heights in float64: the closed form
+    asin(((hb - ha)(2R + ha + hb) - r²) / (2r(R + ha))) evaluated in Python floats, to 1e-12
+    relative. A float32 height must not pull R + ha down to float32 (about 1 m at R)."""
+    import warnings
+
+    radius = R_MEAN * 4.0 / 3.0
+    r, ha, hb = 20_000.0, 25.0, 3000.0
+    want = math.asin(((hb - ha) * (2 * radius + ha + hb) - r * r) / (2 * r * (radius + ha)))
+    for height_a in (np.float32(ha), np.array([ha, ha], dtype=np.float32), int(ha)):
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            got = geodesy.effective_elevation(r, height_a, hb, radius)
+        np.testing.assert_allclose(got, want, rtol=1e-12, atol=0)
+        assert np.asarray(got).dtype == np.float64
+
+
+def test_refraction_of_a_target_straight_above_the_ship_is_nothing_and_silent():
+    """A target vertically above the ship (same latitude and longitude, on the equator and
+    prime meridian so that its NED north and east are exactly 0) with 4/3 refraction: the
+    ray is vertical, the effective-Earth elevation is π/2 for any radius, so the
+    correction is 0 and the apparent target is the true one, 4990 m up. No RuntimeWarning
+    on the way (a script run with -W error must not stop on this geometry)."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        p = geodesy.place((0.0, 0.0, 10.0), (0.0, 0.0, 5000.0), refraction="4/3")
+    np.testing.assert_allclose(p.target_true, [0.0, 0.0, -4990.0], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(p.target, p.target_true, rtol=0, atol=1e-9)
+    assert abs(float(p.refraction_angle)) < 1e-12
+
+
+def test_flat_sight_of_one_time_is_scalar_and_of_a_grid_has_its_shape():
+    """core.sight on a flat ShipTrack: a scalar t gives scalar fields (shape ()), a (2, 3)
+    grid of times fields of shape (2, 3), as Sight documents (shape S of t). The values are
+    the hand geometry of a fixed target 1000 m north, 100 m up, seen from the origin:
+    range √(1000² + 100²), bearing 0, elevation atan(0.1), target height 100 m."""
+    track = core.ShipTrack(position=(0.0, 0.0, 0.0), heading=0.0, speed=5.0)
+    target = core.Target((1000.0, 0.0, -100.0))
+    for t, antenna in ((0.0, np.zeros(3)), (np.zeros((2, 3)), np.zeros((2, 3, 3)))):
+        s = core.sight(track, target, t, antenna)
+        for f in dataclasses.fields(s):
+            assert np.shape(getattr(s, f.name)) == np.shape(t), f.name
+        np.testing.assert_allclose(s.range, math.hypot(1000.0, 100.0), rtol=1e-14)
+        np.testing.assert_allclose(s.azimuth, 0.0, atol=1e-15)
+        np.testing.assert_allclose(s.elevation, math.atan(0.1), rtol=1e-14)
+        np.testing.assert_allclose(s.target_height, 100.0, rtol=1e-14)
+        assert not np.any(s.below_horizon)

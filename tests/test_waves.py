@@ -664,3 +664,26 @@ def test_recorded_csv_translations_come_from_their_columns(tmp_path):
     rec = waves.RecordedMotion.from_csv(p)
     surge, sway, heave = rec.translation(np.array([0.5, 1.5]))
     np.testing.assert_allclose([surge, sway, heave], [[1.0, 1.0], [2.0, 2.0], [3.0, 3.0]], rtol=1e-14)
+
+
+def test_spreading_quantile_is_the_exact_inverse_cdf_of_cos2s():
+    """The directions of a short-crested sea are quantiles of cos^2s: θ(u) with
+    ∫_{−π/2}^{θ} D = u. Compared with the exact CDF, F(θ) = ½ + ½ sign θ I_{sin²θ}(½, s + ½)
+    (the regularised incomplete beta function), inverted by root finding, at 203 levels u
+    across (0, 1) and into both tails, for s from 0.1 to MAX_SPREADING. The tolerance is
+    relative to the spread: 5e-4 of the standard deviation of θ (at s = 1000, 1.1e-5 rad),
+    which the 8193-point table meets with margin; a table twice as coarse does not."""
+    special = pytest.importorskip("scipy.special")
+    optimize = pytest.importorskip("scipy.optimize")
+
+    def cdf(th, s):
+        return 0.5 + 0.5 * math.copysign(1.0, th) * special.betainc(0.5, s + 0.5, math.sin(th) ** 2)
+
+    u = np.concatenate([(np.arange(200) + 0.5) / 200, [1e-6, 1e-4, 1 - 1e-4]])
+    for s in (0.1, 1.0, 2.0, 10.0, 75.0, waves.MAX_SPREADING):
+        want = np.array([optimize.brentq(lambda th: cdf(th, s) - v, -0.5 * math.pi, 0.5 * math.pi,
+                                         xtol=1e-15) for v in u])
+        sigma = math.sqrt(integrate.quad(lambda th: th * th * waves.spreading_density(th, s),
+                                         -0.5 * math.pi, 0.5 * math.pi, points=[0.0], limit=200)[0])
+        got = waves._spreading_quantile(u, s)
+        assert np.max(np.abs(got - want)) < 5e-4 * sigma, s
