@@ -647,3 +647,16 @@ def test_flat_sight_of_one_time_is_scalar_and_of_a_grid_has_its_shape():
         np.testing.assert_allclose(s.elevation, math.atan(0.1), rtol=1e-14)
         np.testing.assert_allclose(s.target_height, 100.0, rtol=1e-14)
         assert not np.any(s.below_horizon)
+
+
+def test_an_approach_glide_of_exactly_30_degrees_is_accepted_and_stored_as_a_float():
+    """The glide slope's range is inclusive (docs/api.md: ``glide_deg`` 0 to 30): 30° is
+    accepted and 30.000001° refused, naming the field; a glide given as an integer or a
+    numpy float32 is stored as the checked Python float, as the other fields are."""
+    assert Approach(0.0, 1e4, D(30.0), 50.0).glide_slope == D(30.0)
+    with pytest.raises(core.InputError) as err:
+        Approach(0.0, 1e4, D(30.000001), 50.0)
+    assert err.value.field == "target.glide_slope"
+    for given, want in ((0, 0.0), (np.float32(0.25), 0.25)):
+        a = Approach(0.0, 1e4, given, 50.0)
+        assert type(a.glide_slope) is float and a.glide_slope == want
