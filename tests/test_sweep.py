@@ -577,7 +577,7 @@ def test_a_lost_worker_is_redone_without_log_lines_on_stderr(tmp_path):
 
     script = tmp_path / "lost_worker.py"
     script.write_text(_LOST_WORKER, encoding="utf-8")
-    out = subprocess.run([sys.executable, str(script)], cwd=tmp_path, capture_output=True, text=True,
+    out = subprocess.run([sys.executable, str(script)], cwd=REPO, capture_output=True, text=True,
                          env={**os.environ, "PYTHONPATH": str(REPO)}, timeout=180)
     assert out.returncode == 0, out.stderr[-3000:]
     assert out.stdout.strip() == "restarted 1"
