@@ -23,6 +23,7 @@ with warnings.catch_warnings():
     from fastapi.testclient import TestClient
 
 import tacan_core as core
+from server import convert, schemas
 from server.app import create_app
 from server.settings import Settings
 from server.sweep_api import SweepSettings
@@ -54,6 +55,14 @@ def core_solve(body: dict[str, Any]) -> core.Solution:
     )
     return core.solve(mast, ship, np.asarray(body["target_m"], dtype=float), lever_arm=body.get("lever_arm", True),
                       model=body.get("model", "exact"))
+
+
+def parameters_and_inputs(body: dict[str, Any]) -> tuple[schemas.SimulationParameters, dict[str, Any]]:
+    """A ``/simulate`` body through the service's own steps: its parameters after the
+    preset and the overrides (``convert.resolve_parameters``), and the keyword arguments of
+    ``tacan_core.simulate`` they give (``convert.simulation_inputs``)."""
+    params = convert.resolve_parameters(schemas.SimulateRequest.model_validate(body))
+    return params, convert.simulation_inputs(params)
 
 
 def assert_deg(wire: Any, radians: Any) -> None:

@@ -13,7 +13,7 @@ import pytest
 from pymap3d import lox, vincenty
 
 import tacan_core as core
-from server_support import client
+from server_support import client, parameters_and_inputs
 
 C = client()
 POINT_MAST = {"offset_m": 0, "bearing_deg": 0, "height_m": 0}
@@ -309,6 +309,11 @@ def test_simulate_wgs84_on_a_flat_track_says_why():
                                           "track.lon_deg); NED metres are the flat model"}]
 
 
+def _deg_pairs(pairs):
+    """[[lat, lon], ...] in degrees as the core's ((lat, lon), ...) in radians."""
+    return tuple((math.radians(a), math.radians(b)) for a, b in pairs)
+
+
 def _turning_presets(monkeypatch):
     """Two presets that turn, registered for one test: a flat track at a constant rate of
     turn 0.5°/s, and a waypoint track with 1°/s fly-by turns (the built-in presets run
@@ -320,8 +325,7 @@ def _turning_presets(monkeypatch):
     wps = ((56.0, 3.0), (56.05, 3.0), (56.05, 3.1))
     monkeypatch.setitem(core.SCENARIOS, "test-waypoints-turning", dataclasses.replace(
         geo, name="test-waypoints-turning",
-        track=core.WaypointTrack(waypoints=tuple((math.radians(a), math.radians(b)) for a, b in wps),
-                                 speed=10.0, turn_rate=math.radians(1.0))))
+        track=core.WaypointTrack(waypoints=_deg_pairs(wps), speed=10.0, turn_rate=math.radians(1.0))))
 
 
 @pytest.mark.parametrize("preset, speed", [("test-flat-turning", 15 * 1852 / 3600),
@@ -385,12 +389,9 @@ def test_a_geodetic_track_s_height_and_heading_reach_the_core():
     """``track.alt_m`` and ``track.heading_deg`` of a geodetic track (and the height of a
     waypoint track) are the core track's height [m] and course [rad]; an omitted height
     is sea level."""
-    from server import convert, schemas
-
     def core_track(track):
         body = {"scenario": "orbit-100nmi", "duration_s": 2.0, "rate_hz": 5.0, "track": track}
-        params = convert.resolve_parameters(schemas.SimulateRequest.model_validate(body))
-        return convert.simulation_inputs(params)["track"]
+        return parameters_and_inputs(body)[1]["track"]
 
     t = core_track({"lat_deg": 56.0, "lon_deg": 3.0, "alt_m": 12.5, "heading_deg": 30.0, "speed_mps": 5.0})
     assert (t.height, t.course, t.speed) == (12.5, pytest.approx(math.radians(30.0), rel=1e-15), 5.0)
@@ -402,10 +403,6 @@ def test_a_geodetic_track_s_height_and_heading_reach_the_core():
     r = simulate({"scenario": "orbit-100nmi", "duration_s": 2.0, "rate_hz": 5.0,
                   "track": {"heading_deg": 30.0}})
     np.testing.assert_allclose(r.json()["columns"]["heading_deg"], 30.0, rtol=1e-12)
-
-
-def _deg_pairs(pairs):
-    return tuple((math.radians(a), math.radians(b)) for a, b in pairs)
 
 
 def test_a_waypoint_preset_reads_back_and_keeps_its_form_under_overrides(monkeypatch):
@@ -455,11 +452,9 @@ def test_a_target_override_of_the_preset_s_own_fields_merges_into_it():
     latitude stays that orbit (its radius, speed and sense kept); a straight leg given a
     climb rate climbs; an orbit given ``clockwise: false`` turns the other way. Each
     reaches the core target."""
-    from server import convert, schemas
-
     def core_target(body):
-        params = convert.resolve_parameters(schemas.SimulateRequest.model_validate(body))
-        return params.target, convert.simulation_inputs(params)["target"]
+        params, inputs = parameters_and_inputs(body)
+        return params.target, inputs["target"]
 
     wire, t = core_target({"scenario": "orbit-100nmi", "target": {"lat_deg": 55.5}})
     assert (wire.kind, wire.lat_deg, wire.radius_m) == ("orbit", 55.5, 20000.0)
@@ -499,7 +494,7 @@ def test_a_fixed_target_preset_reads_back(monkeypatch):
 def test_a_waypoint_track_without_a_preset_or_height_is_at_sea_level():
     """A full /simulate body (no preset) with a waypoint track and no ``alt_m``: the core
     track is at height 0 (sea level), and the body runs."""
-    from server import convert, schemas
+    from server import convert
 
     body = convert.scenario_to_wire(core.SCENARIOS["orbit-100nmi"])
     for k in ("name", "description"):
@@ -509,17 +504,8 @@ def test_a_waypoint_track_without_a_preset_or_height_is_at_sea_level():
     r = simulate(body)
     assert r.status_code == 200, r.text[:400]
     assert r.json()["parameters"]["track"]["alt_m"] is None
-    params = convert.resolve_parameters(schemas.SimulateRequest.model_validate(body))
-    track = convert.simulation_inputs(params)["track"]
+    track = parameters_and_inputs(body)[1]["track"]
     assert isinstance(track, core.WaypointTrack) and track.height == 0.0
-
-
-def _params_and_inputs(body):
-    """``convert.resolve_parameters`` of a /simulate body and the core inputs it gives."""
-    from server import convert, schemas
-
-    params = convert.resolve_parameters(schemas.SimulateRequest.model_validate(body))
-    return params, convert.simulation_inputs(params)
 
 
 def _loc_msg(r):
@@ -571,7 +557,7 @@ def test_waypoints_on_a_start_point_preset_keep_its_speed_and_height(monkeypatch
     monkeypatch.setitem(core.SCENARIOS, "test-start-point", dataclasses.replace(
         sc, name="test-start-point", track=dataclasses.replace(sc.track, speed=6.0, height=12.0)))
     wps = [[56.0, 3.0], [56.1, 3.0]]
-    params, inputs = _params_and_inputs({"scenario": "test-start-point", "duration_s": 1.0,
+    params, inputs = parameters_and_inputs({"scenario": "test-start-point", "duration_s": 1.0,
                                          "track": {"waypoints_deg": wps}})
     assert (params.track.waypoints_deg, params.track.lat_deg, params.track.speed_mps, params.track.alt_m) == \
         (wps, None, 6.0, 12.0)
@@ -611,7 +597,7 @@ def test_a_null_field_of_another_kind_does_not_change_the_target_s_kind():
     given a centre latitude and ``course_deg: null`` stays that orbit, radius, speed and
     centre longitude kept."""
     sc = core.SCENARIOS["orbit-100nmi"]
-    params, inputs = _params_and_inputs({"scenario": "orbit-100nmi", "duration_s": 1.0,
+    params, inputs = parameters_and_inputs({"scenario": "orbit-100nmi", "duration_s": 1.0,
                                          "target": {"lat_deg": 55.5, "course_deg": None, "radial_deg": None}})
     assert (params.target.kind, params.target.lat_deg, params.target.radius_m) == ("orbit", 55.5, 20000.0)
     t = inputs["target"]
@@ -626,7 +612,7 @@ def test_every_field_of_the_preset_s_kind_merges_into_it():
     would imply on its own), each value reaching the core target."""
     tg = {"lat_deg": 55.9, "lon_deg": 8.9, "alt_m": 9000.0, "course_deg": 170.0, "speed_mps": 200.0,
           "climb_mps": 1.5}
-    params, inputs = _params_and_inputs({"scenario": "straight-200nmi", "duration_s": 1.0, "target": tg})
+    params, inputs = parameters_and_inputs({"scenario": "straight-200nmi", "duration_s": 1.0, "target": tg})
     assert params.target.kind == "straight"
     t = inputs["target"]
     assert isinstance(t, core.StraightLeg)
@@ -641,18 +627,18 @@ def test_a_target_of_another_kind_takes_the_documented_defaults():
     without ``clockwise`` or ``start_bearing_deg`` circles clockwise from bearing 0; an
     approach without ``touchdown_height_m`` ends at the ship's centre (0)."""
     point = {"lat_deg": 56.5, "lon_deg": 4.0}
-    _, inp = _params_and_inputs({"scenario": "approach-20nmi", "duration_s": 1.0,
+    _, inp = parameters_and_inputs({"scenario": "approach-20nmi", "duration_s": 1.0,
                                  "target": {"kind": "fixed", **point}})
     assert isinstance(inp["target"], core.GeodeticTarget) and inp["target"].height == 0.0
-    _, inp = _params_and_inputs({"scenario": "approach-20nmi", "duration_s": 1.0,
+    _, inp = parameters_and_inputs({"scenario": "approach-20nmi", "duration_s": 1.0,
                                  "target": {"kind": "straight", **point}})
     t = inp["target"]
     assert isinstance(t, core.StraightLeg) and (t.height, t.course, t.speed, t.climb_rate) == (0.0, 0.0, 0.0, 0.0)
-    _, inp = _params_and_inputs({"scenario": "approach-20nmi", "duration_s": 1.0,
+    _, inp = parameters_and_inputs({"scenario": "approach-20nmi", "duration_s": 1.0,
                                  "target": {"kind": "orbit", **point, "radius_m": 15000.0, "speed_mps": 120.0}})
     t = inp["target"]
     assert isinstance(t, core.Orbit) and (t.clockwise, t.start_bearing, t.height) == (True, 0.0, 0.0)
-    _, inp = _params_and_inputs({"scenario": "orbit-100nmi", "duration_s": 1.0,
+    _, inp = parameters_and_inputs({"scenario": "orbit-100nmi", "duration_s": 1.0,
                                  "target": {"kind": "approach", "radial_deg": 90.0, "start_range_m": 20000.0,
                                             "glide_deg": 3.0, "speed_mps": 70.0}})
     t = inp["target"]
@@ -663,7 +649,7 @@ def test_an_orbit_s_start_bearing_reaches_the_core():
     """``target.start_bearing_deg`` on the orbit preset is the core orbit's start bearing
     [rad]: the aircraft starts due east of the centre, ``radius_m`` away (pymap3d)."""
     sc = core.SCENARIOS["orbit-100nmi"]
-    _, inp = _params_and_inputs({"scenario": "orbit-100nmi", "duration_s": 1.0,
+    _, inp = parameters_and_inputs({"scenario": "orbit-100nmi", "duration_s": 1.0,
                                  "target": {"start_bearing_deg": 90.0}})
     t = inp["target"]
     assert isinstance(t, core.Orbit) and t.start_bearing == math.radians(90.0)
@@ -693,10 +679,10 @@ def test_a_waypoint_track_s_earth_and_refraction_reach_the_core():
     frequencies follow)."""
     v = 15 * 1852 / 3600
     wp = {"waypoints_deg": [[56.0, 3.0], [56.1, 3.0]], "speed_mps": v}
-    _, inp = _params_and_inputs({"scenario": "straight-200nmi", "duration_s": 1.0, "track": wp})
+    _, inp = parameters_and_inputs({"scenario": "straight-200nmi", "duration_s": 1.0, "track": wp})
     assert isinstance(inp["track"], core.WaypointTrack)
     assert (inp["track"].earth, inp["track"].refraction) == ("wgs84", "4/3")
-    _, inp = _params_and_inputs({"scenario": "orbit-100nmi", "duration_s": 1.0, "track": wp, "earth": "flat"})
+    _, inp = parameters_and_inputs({"scenario": "orbit-100nmi", "duration_s": 1.0, "track": wp, "earth": "flat"})
     assert (inp["track"].earth, inp["track"].refraction) == ("flat", "none")
     refr = simulate({"scenario": "straight-200nmi", "duration_s": 1.0, "track": wp}).json()["columns"]
     assert min(refr["refraction_deg"]) > 0.0
@@ -719,10 +705,10 @@ def test_a_start_point_without_a_height_is_at_sea_level():
         body.pop(k)
     body.update(duration_s=1.0, rate_hz=2.0, motion={"kind": "harmonic"},
                 track={"lat_deg": 56.0, "lon_deg": 3.0, "heading_deg": 0.0, "speed_mps": 5.0})
-    params, inp = _params_and_inputs(body)
+    params, inp = parameters_and_inputs(body)
     assert params.track.alt_m is None
     assert isinstance(inp["track"], core.GeodeticTrack) and inp["track"].height == 0.0
-    params, inp = _params_and_inputs({"scenario": "frigate-ss5", "duration_s": 1.0,
+    params, inp = parameters_and_inputs({"scenario": "frigate-ss5", "duration_s": 1.0,
                                       "track": {"lat_deg": 40.0, "lon_deg": -70.0}})
     assert params.track.alt_m is None
     assert isinstance(inp["track"], core.GeodeticTrack) and inp["track"].height == 0.0

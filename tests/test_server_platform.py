@@ -12,7 +12,7 @@ import pytest
 
 import tacan_core as core
 from server import convert, schemas
-from server_support import assert_deg, client
+from server_support import assert_deg, client, parameters_and_inputs
 
 C = client()
 DEG = math.pi / 180
@@ -213,8 +213,7 @@ def test_a_csv_stream_of_several_blocks_carries_the_servo_state():
     r = run(body, csv_=True)
     assert r.status_code == 200
     rows = list(csv.DictReader(io.StringIO(r.text)))
-    params = convert.resolve_parameters(schemas.SimulateRequest.model_validate(body))
-    res = core.simulate(**convert.simulation_inputs(params))
+    res = core.simulate(**parameters_and_inputs(body)[1])
     assert len(rows) == res.t.size == 20000
     np.testing.assert_allclose([float(x["achieved_gamma_deg"]) for x in rows], np.degrees(res.achieved[:, 1]),
                                atol=1e-9)
@@ -277,18 +276,16 @@ def test_a_preset_with_an_inhibit_shows_and_runs_it(monkeypatch):
 def test_travel_limits_and_the_inhibit_delay_reach_the_core():
     """An asymmetric travel range keeps both its ends, and ``max_delay_ms`` is the core's
     ``max_delay`` in seconds (hand-converted: -35° = -0.6108652 rad, 20° = 0.3490659 rad)."""
-    from server import convert, schemas
-
     body = {"scenario": "frigate-ss5", "duration_s": 1.0, "rate_hz": 10.0,
             "servo": {"natural_frequency_hz": 2.0, "travel_deg": {"gamma": [-35, 20]}},
             "inhibit": {"max_delay_ms": 40}}
-    inputs = convert.simulation_inputs(convert.resolve_parameters(schemas.SimulateRequest.model_validate(body)))
+    _, inputs = parameters_and_inputs(body)
     ax = inputs["servo"].axes
     np.testing.assert_allclose([ax["lo"][1], ax["hi"][1]], [-0.6108652381980153, 0.3490658503988659], rtol=1e-15)
     assert np.isinf(ax["lo"][0]) and np.isinf(ax["hi"][2])      # alpha and beta turn freely
     assert inputs["inhibit"].max_delay == pytest.approx(0.04, rel=1e-15)
     body["servo"]["travel_deg"] = [-35, 20]                   # one range for every axis
-    ax = convert.simulation_inputs(convert.resolve_parameters(schemas.SimulateRequest.model_validate(body)))["servo"].axes
+    ax = parameters_and_inputs(body)[1]["servo"].axes
     np.testing.assert_allclose(ax["lo"], -0.6108652381980153, rtol=1e-15)
     np.testing.assert_allclose(ax["hi"], 0.3490658503988659, rtol=1e-15)
 
@@ -324,12 +321,11 @@ def test_a_preset_with_a_sensor_and_a_servo_shows_them(monkeypatch, noise_deg, s
 def test_the_summary_percentiles_are_the_core_s():
     """The summary's 95th and 99th percentile pointing errors are the core's, in degrees,
     under their documented names."""
-    r = run({"scenario": "frigate-ss5-harmonic", "duration_s": 20, **PLATFORM})
+    body = {"scenario": "frigate-ss5-harmonic", "duration_s": 20, **PLATFORM}
+    r = run(body)
     assert r.status_code == 200, r.text[:400]
     s = r.json()["summary"]
-    res = core_run(20.0, **{k: v for k, v in convert.simulation_inputs(convert.resolve_parameters(
-        schemas.SimulateRequest.model_validate({"scenario": "frigate-ss5-harmonic", "duration_s": 20,
-                                                **PLATFORM}))).items() if k in ("sensor", "servo", "inhibit")})
+    res = core.simulate(**parameters_and_inputs(body)[1])
     assert 0 < res.summary.p95_pointing_error < res.summary.p99_pointing_error
     assert_deg(s["p95_pointing_error_deg"], res.summary.p95_pointing_error)
     assert_deg(s["p99_pointing_error_deg"], res.summary.p99_pointing_error)
@@ -345,7 +341,7 @@ def test_per_axis_bias_and_damping_read_and_reach_the_core():
     assert servo["damping"] == {"alpha": 0.7, "gamma": 0.5, "beta": 0.7}
     body = {"scenario": "frigate-ss5-harmonic", "duration_s": 1,
             "servo": {"natural_frequency_hz": 1.0, "damping": {"alpha": 0.5, "gamma": 0.9, "beta": 1.2}}}
-    inputs = convert.simulation_inputs(convert.resolve_parameters(schemas.SimulateRequest.model_validate(body)))
+    _, inputs = parameters_and_inputs(body)
     np.testing.assert_array_equal(inputs["servo"].axes["zeta"], [0.5, 0.9, 1.2])
 
 
@@ -353,7 +349,7 @@ def test_run_simulation_keeps_the_caller_s_sample_limit():
     """``convert.run_simulation(inputs, max_samples)`` (the step /simulate, the CLI and sweeps
     share) refuses a run longer than the limit it is given, naming ``samples``."""
     body = {"scenario": "frigate-ss5-harmonic", "duration_s": 4, "rate_hz": 25}
-    inputs = convert.simulation_inputs(convert.resolve_parameters(schemas.SimulateRequest.model_validate(body)))
+    _, inputs = parameters_and_inputs(body)
     with pytest.raises(core.InputError) as exc:
         convert.run_simulation(inputs, max_samples=50)
     assert exc.value.field == "samples" and "100 exceeds the limit of 50" in exc.value.reason

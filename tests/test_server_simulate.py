@@ -13,7 +13,7 @@ import pytest
 import tacan_core as core
 from tacan_core import waves
 from server import schemas
-from server_support import ATOL_DEG, assert_deg, client, documented_columns
+from server_support import ATOL_DEG, assert_deg, client, documented_columns, parameters_and_inputs
 
 C = client()
 COLUMNS = documented_columns()      # docs/api.md's table, not the server's own constant
@@ -264,10 +264,8 @@ def test_without_translation_compensation_the_bearing_is_decoded_at_the_start_he
     computed for the start heading, so that is the heading it is decoded with
     (tacan_core.observe with translation=False, called here directly). On this turning
     ship the true heading gives a bearing error about the heading turned since."""
-    from server import convert
-
     out = run(FULL).json()
-    inputs = convert.simulation_inputs(convert.resolve_parameters(schemas.SimulateRequest.model_validate(FULL)))
+    _, inputs = parameters_and_inputs(FULL)
     res = core.simulate(**inputs)
     _, stale = core.observe(inputs["track"], inputs["target"], res, translation=False)
     _, true_k = core.observe(inputs["track"], inputs["target"], res, translation=True)
@@ -282,8 +280,6 @@ def test_the_summary_has_every_documented_figure_and_each_is_the_columns():
     below the radio horizon (1 km up at 200 nmi), a slow servo with an acceleration limit on
     gamma and an inhibit that interrupts transmission. The command's peaks and the
     saturation fractions, which no column carries, are the core's."""
-    from server import convert
-
     body = {"scenario": "straight-200nmi", "duration_s": 30, "rate_hz": 20, "target": {"alt_m": 1000},
             "servo": {"natural_frequency_hz": 0.5, "acceleration_limit_deg_s2": {"gamma": 3}},
             "inhibit": {"off_above_deg": 0.15, "on_below_deg": 0.1}}
@@ -304,8 +300,7 @@ def test_the_summary_has_every_documented_figure_and_each_is_the_columns():
     assert want["below_horizon_samples"] == c["t_s"].size and want["max_twist_error_deg"] > 0.05
     for k, v in want.items():
         assert s[k] == pytest.approx(v, rel=1e-12), k
-    params = convert.resolve_parameters(schemas.SimulateRequest.model_validate(body))
-    res = core.simulate(**convert.simulation_inputs(params))
+    res = core.simulate(**parameters_and_inputs(body)[1])
     for axis in ("alpha", "gamma", "beta"):
         assert_deg(s["peak_commanded_acceleration_deg_s2"][axis], res.summary.peak_commanded_acceleration[axis])
         assert s["acceleration_saturation"][axis] == res.summary.acceleration_saturation[axis]
