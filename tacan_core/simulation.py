@@ -107,9 +107,10 @@ PRE_ROLL_SAMPLES = 2
 #: (the largest age is then missed by at most 1/64 of a period: docs/servo.md "Rates").
 AGE_SAMPLES = 64
 #: The automatic oversampling evaluates at least this many samples per controller period:
-#: the setpoint is continuous there, so the pointing statistics converge with a few (to 1e-4
-#: at 4), the peak achieved acceleration, which jumps at controller instants and is seen
-#: one evaluation step later, as O(1 / samples): −1.1 % at 16 (docs/servo.md "Rates").
+#: the setpoint is continuous there, so the pointing statistics converge with a few (p95 to
+#: 3e-4 at 4 and 1e-4 at 16, max and RMS to 2e-5), the peak achieved acceleration, which
+#: jumps at controller instants and is seen one evaluation step later, as O(1 / samples):
+#: −1.0 % at 16 (docs/servo.md "Rates").
 CONTROLLER_SAMPLES = 16
 #: A servo loop run (controller rate, else evaluation rate) below this many times its
 #: natural frequency fn is warned about.
