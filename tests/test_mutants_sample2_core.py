@@ -1,0 +1,234 @@
+"""Where the second mutation sample of the core's sea, statistics and ensemble modules found
+the tests short: each test states the behaviour and checks it against an independent
+reference (a closed form, scipy, the data file read directly, a table that gives the
+same answer another way)."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tacan_core import ensemble, waves
+from tacan_core.errors import InputError
+from tacan_core.sea import climate, hull, roll_damping
+from tacan_core.sea.matfile import read_mat
+from tacan_core.stats import extremes, significance
+
+ROOT = Path(__file__).resolve().parents[1]
+FRIGATE = waves.vessel("frigate")
+KNOT = 1852.0 / 3600.0
+
+
+# ---------------------------------------------------------------------- stats.extremes
+def test_a_flat_topped_peak_is_its_sample_without_a_warning():
+    """A peak whose parabola through the largest sample and its neighbours has zero
+    curvature in floating point (1 − 2⁻⁵³ − 2·1 + 1 rounds to 0) is that sample, and the
+    refinement's 0/0 or x/0 raises no RuntimeWarning."""
+    top = 1.0
+    x = np.array([0.0, top - 2.0 ** -53, top, top, 0.0])
+    assert (x[1] - 2.0 * x[2]) + x[3] == 0.0     # the premise: the curvature rounds to zero
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        got = extremes.peaks(x)
+    assert got.tolist() == [top]
+
+
+def test_a_weibull_of_two_values_has_the_closed_form_shape():
+    """For y = (1, c) the profile equation 1/k − M'/M + mean ln y = 0 becomes
+    x tanh x = 1 with x = k ln(c) / 2 (and λ^k = (1 + c^k)/2): two values are enough."""
+    from scipy.optimize import brentq
+
+    c = math.e ** 1.5
+    x = brentq(lambda x: x * math.tanh(x) - 1.0, 0.5, 2.0, xtol=1e-15)
+    k = 2.0 * x / math.log(c)
+    fit = extremes.weibull_fit([1.0, c])
+    assert fit.shape == pytest.approx(k, rel=1e-10)
+    assert fit.scale == pytest.approx(((1.0 + c ** k) / 2.0) ** (1.0 / k), rel=1e-10)
+    with pytest.raises(ValueError, match="at least 2 finite values"):
+        extremes.weibull_fit([1.0])
+
+
+# ---------------------------------------------------------------------- stats.significance
+def test_two_sides_without_spread_and_equal_means_give_t_zero_and_the_pooled_df():
+    """No spread on either side: t = 0 for equal means (the difference of the means is 0)
+    with p = 1, and ν = n_a + n_b − 2, the Welch–Satterthwaite ν of two equal-sized sides
+    of equal spread (computed here from the formula for a spread of 1)."""
+    a, b = [2.5, 2.5, 2.5], [2.5, 2.5, 2.5]
+    got = significance.welch_t_test(a, b)
+    n = len(a)
+    va = vb = 1.0 / n
+    welch_df = (va + vb) ** 2 / (va ** 2 / (n - 1) + vb ** 2 / (n - 1))
+    assert got.t == 0.0 and got.p == 1.0
+    assert isinstance(got.df, float) and got.df == pytest.approx(welch_df, rel=1e-12)
+    other = significance.welch_t_test([1.0, 1.0], [2.0, 2.0, 2.0])
+    assert other.t == -math.inf and other.p == 0.0 and other.df == 3.0
+
+
+# ---------------------------------------------------------------------- sea.climate
+def test_a_table_of_exactly_max_cells_is_accepted_and_one_more_refused():
+    n = climate.MAX_CELLS
+    hs = [0.1 * (1 + i // 100) for i in range(n)]          # 0.1 to 10 m
+    tz = [1.0 + 0.2 * (i % 100) for i in range(n)]          # 1 to 20.8 s
+    got = climate.from_table(hs, tz, [1] * n, kind="count")
+    assert got.hs_m.size == n
+    assert got.probability == pytest.approx(np.full(n, 1.0 / n), rel=1e-12)
+    with pytest.raises(InputError) as err:
+        climate.from_table(hs + [11.0], tz + [5.0], [1] * (n + 1), kind="count")
+    assert err.value.field == "climate"
+    assert err.value.reason == f"{n + 1} cells exceed the limit of {n}"
+
+
+def test_an_inline_table_is_refused_under_the_field_name_given():
+    with pytest.raises(InputError) as err:
+        climate.get_climate({"hs_m": [1.0], "tz_s": [0.5], "count": [1]}, field_name="sweep.climate")
+    assert err.value.field == "sweep.climate"
+    assert err.value.reason == "row 1: tz_s must be in [1, 28] s, got 0.5"
+
+
+# ---------------------------------------------------------------------- sea.roll_damping
+def test_the_viscous_damping_is_the_sum_of_the_authors_parts():
+    """The first hull of tests/test_mutants_roll_damping.py: B̂_F + B̂_E + B̂_BK of
+    ``rolldecayestimators.simplified_ikeda`` (M. Alexandersson's conversion of the
+    authors' ``Roll_Damping.for``), times the scale; at zero speed there is no lift."""
+    h = roll_damping.HullForm(150.0, 25.0, 8.0, 0.70, 0.98, -2.0, bilge_keel_span=0.6,
+                              bilge_keel_length=40.0)
+    want = 2.8025234826251e-05 + 0.000984173940645125 + 0.00575438787989995
+    assert roll_damping.viscous_roll_damping(h, 0.45, math.radians(10.0)) / h.scale() == \
+        pytest.approx(want, rel=1e-12)
+
+
+@pytest.mark.parametrize("omega", [0.0, -0.5])
+def test_a_roll_frequency_not_above_zero_is_refused_naming_it(omega):
+    h = roll_damping.HullForm(150.0, 25.0, 8.0, 0.70, 0.98, -2.0)
+    with pytest.raises(InputError) as err:
+        roll_damping.components(h, omega, 0.1)
+    assert err.value.field == "omega" and err.value.reason == f"must be > 0, got {omega}"
+
+
+def test_a_linearisation_out_of_iterations_is_refused_naming_the_roll_damping():
+    """One secant step from 0.6 rad cannot reach the fixed point (about 0.1 rad in a
+    beam sea of sea state 5, tests/test_hull.py)."""
+    start = dataclasses.replace(FRIGATE, roll_amplitude=0.6)
+    with pytest.raises(InputError) as err:
+        roll_damping.linearise_for_sea(start, waves.sea_state(5), math.pi / 2, 15 * KNOT, None,
+                                       FRIGATE.roll_natural_frequency, max_iterations=1)
+    assert err.value.field == "roll_damping"
+    assert err.value.reason == "the roll linearisation did not converge in 1 iterations"
+
+
+# ---------------------------------------------------------------------- sea.hull
+def test_the_rigid_body_mass_matrix_gives_the_momenta_of_a_body():
+    """M ν for ν = (v, ω) about a point O, the centre of mass at r from O, is the momentum
+    m (v + ω × r) and the moment of momentum about O, r × m (v + ω × r) + I_G ω."""
+    m, r, k = 3.0e6, np.array([1.5, -0.7, 2.0]), np.array([5.0, 30.0, 31.0])
+    big = hull.rigid_body_inertia(m, r, k)
+    rng = np.random.default_rng(3)
+    for _ in range(3):
+        v, w = rng.normal(size=3), rng.normal(size=3)
+        p = m * (v + np.cross(w, r))
+        h = np.cross(r, p) + m * k ** 2 * w
+        np.testing.assert_allclose(big @ np.concatenate([v, w]), np.concatenate([p, h]),
+                                   rtol=1e-12, atol=1e-6)
+
+
+def _box_sections(first_half_breadth_m: float):
+    """Three stations of a 10 m wide, 4 m deep box, the aft one of the given half-breadth."""
+    x = np.array([0.0, 20.0, 40.0])
+    yz = np.array([[[0.0, 0.0], [b, 0.0], [b, 4.0]]
+                   for b in (first_half_breadth_m, 5.0, 5.0)])
+    return x, yz
+
+
+def _areas(verts, faces):
+    p = verts[faces]
+    return 0.5 * np.linalg.norm(np.cross(p[:, 2] - p[:, 0], p[:, 3] - p[:, 1]), axis=1)
+
+
+def test_a_pointed_stern_gets_no_transom_and_a_square_one_does():
+    """The aft station of zero breadth closes the hull itself: no transom fan of
+    zero-area triangles; an immersed square stern gets the fan (one triangle per
+    section segment)."""
+    x, yz = _box_sections(0.0)
+    verts, faces = hull.sections_mesh(x, yz, 4.0)
+    assert len(faces) == 3 * 2                     # 3 gaps between the 4 stations (stem added), 2 segments
+    assert np.all(_areas(verts, faces) > 1.0)
+    x, yz = _box_sections(5.0)
+    verts, faces = hull.sections_mesh(x, yz, 4.0)
+    assert len(faces) == 3 * 2 + 2
+    # the transom closes the aft end: its area is the section's, 5 m x 4 m (the half hull)
+    fan = faces[-2:]
+    assert _areas(verts, fan).sum() == pytest.approx(5.0 * 4.0, rel=1e-12)
+
+
+def test_headings_that_do_not_increase_are_refused():
+    with pytest.raises(InputError) as err:
+        dataclasses.replace(FRIGATE, headings=FRIGATE.headings[::-1])
+    assert err.value.field == "vessel.headings"
+    assert err.value.reason == "must be increasing headings in [0, 2π)"
+
+
+def test_an_excitation_table_that_starts_past_zero_interpolates_at_its_own_headings():
+    """The frigate's tables without their 0 heading: at each heading they keep, the RAO is
+    the full table's (both interpolate at a node)."""
+    cut = dataclasses.replace(FRIGATE, headings=FRIGATE.headings[1:],
+                              excitation=FRIGATE.excitation[:, :, 1:])
+    w = np.array([0.4, 0.7, 1.1])
+    for beta in FRIGATE.headings[1:]:
+        np.testing.assert_allclose(cut.rao(w, beta), FRIGATE.rao(w, beta), rtol=1e-9, atol=1e-12)
+
+
+def test_a_shipx_vessel_keeps_its_length_and_its_damping_table():
+    """MSS's supply vessel (tests/data/supply.mat): the particulars are main's Lpp, B, T,
+    GM_T, C_B, and damping[i] is the struct's B[:, :, i] (read here from the file)."""
+    data = read_mat(ROOT / "tests" / "data" / "supply.mat")["vessel"]
+    v = hull.hull_from_mss(data, "supply-shipx")
+    main = data["main"]
+    assert v.particulars == pytest.approx({"length_m": float(main["Lpp"]), "beam_m": float(main["B"]),
+                                           "draught_m": float(main["T"]), "gm_m": float(main["GM_T"]),
+                                           "block_coefficient": float(main["C_B"])})
+    assert v.particulars["length_m"] == pytest.approx(82.8, abs=1e-4)
+    b = np.asarray(data["B"], float)
+    for i in (0, 17, b.shape[2] - 1):
+        np.testing.assert_array_equal(v.damping[i], b[:, :, i])
+
+
+# ---------------------------------------------------------------------- ensemble
+def test_a_reseeded_short_crested_sea_keeps_its_spreading():
+    """The reseeded motion is the motion built afresh with the new seed: same spreading,
+    the same component headings."""
+    spec = waves.sea_state(4)
+    motion = waves.IrregularMotion(spec, "supply", 2.0, 0.0, spreading=3.0, seed=1, components=20)
+    got, sensor = ensemble.reseeded(motion, None, 9)
+    want = waves.IrregularMotion(spec, "supply", 2.0, 0.0, spreading=3.0, seed=9, components=20)
+    assert sensor is None and got.spreading == 3.0 and got.seed == 9
+    np.testing.assert_array_equal(got.heading, want.heading)
+    np.testing.assert_array_equal(got.coefficients, want.coefficients)
+
+
+def test_an_interval_pair_splits_at_its_first_equals_sign():
+    """``"interval=figure"``: the interval field is the top-level name before the first
+    ``=``, the figure the rest (here a nested key holding an ``=``)."""
+    runs = [{"lo": [0.0, 0.0], "f": {"a=b": v}} for v in (1.0, 2.0, 3.0)]
+    out = ensemble.combine(runs, [0, 1, 2], intervals=["lo=f.a=b"])
+    values = np.array([1.0, 2.0, 3.0])
+    t95 = 0.9 / math.sqrt(2 * 0.95 * 0.05)    # Student's t with 2 df: t_p = (2p − 1)/√(2p(1 − p))
+    half = t95 * values.std(ddof=1) / math.sqrt(3)
+    assert out["lo"] == pytest.approx([2.0 - half, 2.0 + half], rel=1e-12)
+
+
+def test_a_capytaine_dataset_gives_its_panel_count_to_the_provenance():
+    """compute_capytaine records the panels of the whole hull (both mirrored halves of
+    the sections' mesh) in the dataset; the vessel read from it keeps them."""
+    cpt = pytest.importorskip("capytaine", reason="the 'hull' extra (capytaine) is not installed")
+    cpt.set_logging("ERROR")
+    x, yz = hull.read_sections(ROOT / "tacan_core" / "sea" / "data" / "dtmb5415_sections.csv")
+    verts, faces = hull.sections_mesh(x, yz, 6.15, stations=4, points=3)
+    ds = hull.compute_capytaine(verts, faces, omega=[0.4, 0.8], wave_directions=[math.pi],
+                                center_of_mass=(70.0, 0.0, 1.4), gyradii=(7.6, 35.5, 35.5))
+    v = waves.vessel_from_capytaine(ds)
+    assert v.provenance["panels"] == 2 * len(faces)
