@@ -53,6 +53,42 @@ def test_a_weibull_of_two_values_has_the_closed_form_shape():
         extremes.weibull_fit([1.0])
 
 
+def test_a_tight_cluster_far_above_the_threshold_fits_where_the_likelihood_peaks():
+    """Excesses of 2 to 2.01 over a threshold of 1: the shape is near its bound
+    700 / max ln(y/u) (about 0.8 of it for the moment estimate), where M(k) = mean(z^k − 1)
+    reaches e^500; the fit is the maximum of the profile log-likelihood
+    ℓ_p(k) = n ln k − n ln M(k) + (k − 1) Σ ln z found by scipy's bounded search, without
+    an overflow or a warning."""
+    from scipy.optimize import minimize_scalar
+
+    y = np.random.default_rng(0).uniform(2.0, 2.01, 50)
+    u = 1.0
+    log_z = np.log(y / u)
+    k_max = 700.0 / log_z.max()
+
+    def minus_profile(k):
+        m = np.mean(np.expm1(k * log_z))
+        return -(y.size * math.log(k) - y.size * math.log(m) + (k - 1.0) * log_z.sum())
+
+    best = minimize_scalar(minus_profile, bounds=(1.0, k_max), method="bounded",
+                           options={"xatol": 1e-9})
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        fit = extremes.weibull_fit(y, u)
+    # ℓ_p is a difference of terms of 3e4 near a flat maximum: scipy's k is good to ~1e-6
+    assert fit.shape == pytest.approx(best.x, rel=1e-5)
+    assert 0.5 < fit.shape / k_max < 1.0
+    m = np.mean(np.expm1(fit.shape * log_z))
+    assert math.log(fit.scale) == pytest.approx(math.log(u) + math.log(m) / fit.shape, rel=1e-12)
+    # 1000 times the threshold with a spread of 1e-3: the maximum lies beyond the bound
+    # (the moment estimate is 40 times it), a refusal that overflows nothing on the way
+    far = np.random.default_rng(0).uniform(1000.0, 1001.0, 50)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(ValueError, match="the likelihood has no maximum inside 1e-3 < k < 101 "):
+            extremes.weibull_fit(far, 1.0)
+
+
 # ---------------------------------------------------------------------- stats.significance
 def test_two_sides_without_spread_and_equal_means_give_t_zero_and_the_pooled_df():
     """No spread on either side: t = 0 for equal means (the difference of the means is 0)

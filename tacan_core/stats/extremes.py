@@ -178,7 +178,9 @@ def weibull_fit(y, threshold: float = 0.0, tol: float = 1e-12, max_iter: int = 2
 
     def g_and_slope(k: float) -> tuple[float, float]:
         m0, m1, m2 = _profile_terms(log_z, truncated, k)
-        return 1.0 / k - m1 / m0 + mean_log_z, -1.0 / k ** 2 - (m2 * m0 - m1 * m1) / m0 ** 2
+        # the slope's variance term as m2/m0 − (m1/m0)², not (m2 m0 − m1²)/m0²: m0 reaches
+        # e^700 inside the bracket, and m0² would overflow (OverflowError)
+        return 1.0 / k - m1 / m0 + mean_log_z, -1.0 / k ** 2 - (m2 / m0 - (m1 / m0) ** 2)
 
     k_min, k_max = 1e-3, 700.0 / max(float(np.max(np.abs(log_z))), 1e-300)
     lo, hi = k_min, k_max
