@@ -313,6 +313,16 @@ def test_format_markdown_is_the_table_of_docs_reproduction():
     assert got[5][0] == "fig. 6 lever arm, paper: Δγ" and got[12][0] == "fig. 7 translation, exact: Δα"
 
 
+def _rounding_peak(label):
+    """A legend label with a peak that is rounding noise (below 1e-12°: the compensated
+    lines, whose last digit depends on how the arithmetic was compiled) written as
+    "(max rounding°)"."""
+    head, sep, peak = label.rpartition("(max ")
+    if sep and peak.endswith("°)") and float(peak[:-2]) < 1e-12:
+        return f"{head}(max rounding°)"
+    return label
+
+
 def _png_size(path):
     head = path.read_bytes()[:24]
     assert head[:8] == b"\x89PNG\r\n\x1a\n"
@@ -368,7 +378,8 @@ def test_write_plots_panels_hold_the_series(tmp_path, monkeypatch):
                 assert (ax.get_xlabel(), ax.get_ylabel()) == ("t [s]", ylabel)
                 assert ax.get_yscale() == ("log" if log else "linear")
                 got = ax.get_lines()
-                assert [ln.get_label() for ln in got] == [label for label, _ in lines]
+                assert [_rounding_peak(ln.get_label()) for ln in got] == \
+                    [_rounding_peak(label) for label, _ in lines]
                 assert [ln.get_linestyle() for ln in got][:4] == styles[:len(got)]
                 for ln, (_, y) in zip(got, lines):
                     np.testing.assert_array_equal(ln.get_xdata(), cf.t)
@@ -377,7 +388,8 @@ def test_write_plots_panels_hold_the_series(tmp_path, monkeypatch):
                     if log:
                         assert np.min(ln.get_ydata()) >= 1e-17
                 legend = ax.get_legend()
-                assert [tx.get_text() for tx in legend.get_texts()] == [label for label, _ in lines]
+                assert [_rounding_peak(tx.get_text()) for tx in legend.get_texts()] == \
+                    [_rounding_peak(label) for label, _ in lines]
                 box, axbox = legend.get_window_extent(), ax.get_window_extent()
                 assert axbox.x1 < box.x0 < axbox.x1 + 0.02 * width and box.x1 <= width
                 assert box.y1 == pytest.approx(axbox.y1, abs=1.0)

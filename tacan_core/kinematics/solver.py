@@ -8,7 +8,9 @@ attitude, against the true line of sight from the true platform centre.
 
 from __future__ import annotations
 
+import collections
 import math
+import threading
 from dataclasses import dataclass
 from typing import Any
 
@@ -123,6 +125,45 @@ def _realise(xp, t1, los_true, alpha, gamma, beta, trig=None):
     return b_head, exact.angle_between(xp, b_head, los_true)
 
 
+def exact_sample(xp, mast, h, heading, att, target, h_cmd, heading_cmd, lever_arm, same_state):
+    """The exact model's command on components, with the true geometry it is measured on:
+    one sample on floats (``_xp.SCALAR`` or, compiled, ``_compiled.NUMBA``) or whole
+    arrays (``_xp.ARRAY``). The one place the exact command is composed.
+
+    ``h``, ``target`` 3-tuples [m, NED], ``heading`` K and ``att`` (φ, θ, ψ) [rad] of the
+    true ship; ``h_cmd``, ``heading_cmd`` the state the command is for, unused where
+    ``same_state`` (the command is then for the true state). ``mast`` is anything with a
+    ``lever_arm``. Returns ``(azimuth, elevation, alpha, gamma, beta, f_cmd, dist_cmd,
+    zenith, gimbal_lock, (ck, sk, t1, r_true, los_true), range)``: the command (eqs. 1, 3,
+    13-15 and their compensated forms, see :func:`_evaluate`), cos and sin of the true
+    heading, the true attitude elements, mast and line of sight in heading axes
+    (:func:`true_geometry`) and the length of that line of sight [m].
+    """
+    trig = exact.attitude_trig(xp, att[0], att[1], att[2])
+    t1 = exact.attitude_elements(trig)
+    ck, sk, r_true, los_true = true_geometry(xp, mast, h, heading, t1, target)
+    if same_state:
+        h_cmd, ckc, skc = h, ck, sk
+    else:
+        ckc, skc = xp.cos(heading_cmd), xp.sin(heading_cmd)
+    r_cmd = r_true if lever_arm else mast.lever_arm
+    if lever_arm and same_state:
+        los_cmd = los_true
+    else:
+        los_cmd = _sub(exact.geo_to_heading(ckc, skc, _sub(target, h_cmd)), r_cmd)
+    azimuth, elevation, dist_cmd, zenith, cmd_trig = exact.command_angles(xp, los_cmd)
+    f_cmd = _add(h_cmd, exact.heading_to_geo(ckc, skc, r_cmd))
+    alpha, gamma, beta, lock = exact.gimbal_angles(xp, cmd_trig, trig)
+    if lever_arm and same_state:
+        # the command's line of sight is the true one: its length, computed the same way
+        # (command_angles: hypot(hypot(x, y), z)), is the same number
+        rng = dist_cmd
+    else:
+        rng = xp.hypot(xp.hypot(los_true[0], los_true[1]), los_true[2])
+    return (azimuth, elevation, alpha, gamma, beta, f_cmd, dist_cmd, zenith, lock,
+            (ck, sk, t1, r_true, los_true), rng)
+
+
 def _evaluate(xp, mast, h, heading, att, target, h_cmd, heading_cmd, lever_arm, model,
               realise=True):
     """The whole computation on components; returns a dict of raw outputs.
@@ -135,27 +176,17 @@ def _evaluate(xp, mast, h, heading, att, target, h_cmd, heading_cmd, lever_arm, 
     With ``realise=False`` only the command (angles, f, flags and distances: what the
     command stage and the rate stencil of ``simulate`` need) is returned.
     """
-    roll, pitch, yaw = att
-    trig = exact.attitude_trig(xp, roll, pitch, yaw)
-    t1 = exact.attitude_elements(trig)
-    ck, sk, r_true, los_true = true_geometry(xp, mast, h, heading, t1, target)
     if h_cmd is None:                      # the command is for the true state
         h_cmd, heading_cmd = h, heading
     same_state = h_cmd is h and heading_cmd is heading
     if model == "exact":
-        if same_state:
-            ckc, skc = ck, sk
-        else:
-            ckc, skc = xp.cos(heading_cmd), xp.sin(heading_cmd)
-        r_cmd = r_true if lever_arm else mast.lever_arm
-        if lever_arm and same_state:
-            los_cmd = los_true
-        else:
-            los_cmd = _sub(exact.geo_to_heading(ckc, skc, _sub(target, h_cmd)), r_cmd)
-        azimuth, elevation, dist_cmd, zenith, cmd_trig = exact.command_angles(xp, los_cmd)
-        f_cmd = _add(h_cmd, exact.heading_to_geo(ckc, skc, r_cmd))
-        alpha, gamma, beta, lock = exact.gimbal_angles(xp, cmd_trig, trig)
+        (azimuth, elevation, alpha, gamma, beta, f_cmd, dist_cmd, zenith, lock,
+         (ck, sk, t1, r_true, los_true), rng) = exact_sample(
+            xp, mast, h, heading, att, target, h_cmd, heading_cmd, lever_arm, same_state)
     else:
+        roll, pitch, yaw = att
+        t1 = exact.attitude_elements(exact.attitude_trig(xp, roll, pitch, yaw))
+        ck, sk, r_true, los_true = true_geometry(xp, mast, h, heading, t1, target)
         h_eff = h_cmd
         if lever_arm:
             h_eff = _add(h_cmd, paper.printed_displacement(t1, mast))
@@ -163,12 +194,6 @@ def _evaluate(xp, mast, h, heading, att, target, h_cmd, heading_cmd, lever_arm, 
         dist_cmd = np.sqrt(sum((t - f) ** 2 for t, f in zip(target, f_cmd)))
         alpha, gamma, beta = paper.gimbal_angles(azimuth, elevation, roll, pitch, yaw)
         lock = np.cos(gamma) < exact.GIMBAL_LOCK_COS
-    if not realise and model == "exact" and los_cmd is los_true:
-        # The command alone needs the true range only for the range check, and here the
-        # command's line of sight is the true one: its length, computed the same way
-        # (command_angles: hypot(hypot(x, y), z)), is the same number.
-        rng = dist_cmd
-    else:
         rng = xp.hypot(xp.hypot(los_true[0], los_true[1]), los_true[2])
     if not realise:
         return dict(azimuth=azimuth, elevation=elevation, alpha=alpha, gamma=gamma, beta=beta,
@@ -327,7 +352,133 @@ def _evaluate_in_chunks(mast, h, heading, att, t, h_cmd, heading_cmd, lever_arm,
             for k, v in out.items()}
 
 
-def _solve_array(mast, ship, target, lever_arm, model, reference, realise=True):
+# --------------------------------------------------------------------- compiled path
+def _solve_run(xp, lever_arm_m, same_state, lever_arm, realise, hx, hy, hz, heading, roll,
+               pitch, yaw, tx, ty, tz, cx, cy, cz, cheading, azimuth, elevation, alpha, gamma,
+               beta, rng, dist_cmd, zenith, lock, f_cmd, error, f_true, bore, los):
+    """:func:`exact_sample` and, with ``realise``, :func:`realised` for each of the N
+    samples, compiled by numba with ``xp = _compiled.NUMBA``: the exact model's array path.
+
+    Inputs (N,) components of h, K, φ, θ, ψ, the target and (unless ``same_state``) the
+    reference's h and K; outputs (N,) and (N, 3) (the realisation's (0, 3) where not
+    ``realise``). Returns how many samples have the target within ``MIN_RANGE_M`` of the
+    commanded or the true platform centre."""
+    arm = _Arm(lever_arm_m)
+    close = 0
+    for k in range(heading.shape[0]):
+        h = (hx[k], hy[k], hz[k])
+        (az, el, a, g, b, f, d, zen, lk, (ck, sk, t1, r_true, los_true), r) = exact_sample(
+            xp, arm, h, heading[k], (roll[k], pitch[k], yaw[k]), (tx[k], ty[k], tz[k]),
+            (cx[k], cy[k], cz[k]), cheading[k], lever_arm, same_state)
+        azimuth[k], elevation[k], alpha[k], gamma[k], beta[k] = az, el, a, g, b
+        rng[k], dist_cmd[k], zenith[k], lock[k] = r, d, zen, lk
+        for i in range(3):
+            f_cmd[k, i] = f[i]
+        if d < MIN_RANGE_M or r < MIN_RANGE_M:
+            close += 1
+        if realise:
+            e, ft, _, bo, lo = realised(xp, h, ck, sk, t1, r_true, los_true, r, a, g, b,
+                                        exact.gimbal_trig(xp, a, g, b))
+            error[k] = e
+            for i in range(3):
+                f_true[k, i], bore[k, i], los[k, i] = ft[i], bo[i], lo[i]
+    return close
+
+
+#: ``mast`` inside a kernel: anything with a ``lever_arm`` (3-tuple, ship axes [m]).
+_Arm = collections.namedtuple("_Arm", "lever_arm")
+#: The compiled :func:`_solve_run` (None: not built yet), or why it cannot be.
+_kernel = None
+solve_unavailable: str | None = None
+_kernel_lock = threading.Lock()
+
+
+def register_compiled():
+    """Let numba compile the functions :func:`_solve_run` composes (each written once, for
+    every namespace; ``platform/_kernels.py`` composes some of them too): its two per-sample
+    compositions, :func:`exact_sample` and :func:`realised`, inlined into the loop.
+    Returns them all."""
+    from . import _compiled, _xp
+
+    leaves = (exact.attitude_trig, exact.attitude_elements, exact.ship_to_heading,
+              exact.geo_to_heading, exact.heading_to_geo, exact.command_angles,
+              exact.gimbal_angles, exact.gimbal_trig, exact.boresight_in_ship,
+              exact.angle_between, _xp.wrap_pi, _add, _sub, true_geometry, _realise)
+    _compiled.jitable(*leaves)
+    _compiled.jitable(exact_sample, realised, inline=True)
+    return leaves + (exact_sample, realised)
+
+
+def compiled_kernel():
+    """The exact model's compiled kernel (compiled, or loaded from numba's cache, on the
+    first call), or None where numba cannot compile the functions it composes (a mutmut
+    trampoline: :attr:`solve_unavailable` says why; the numpy path is then used)."""
+    global _kernel, solve_unavailable
+    if _kernel is not None or solve_unavailable is not None:
+        return _kernel
+    with _kernel_lock:                     # the first calls may come from several threads
+        if _kernel is None and solve_unavailable is None:
+            import inspect
+
+            from numba import njit, types
+
+            from . import _compiled, _xp
+
+            sources = sorted({inspect.getsourcefile(f) for f in register_compiled()}
+                             | {_xp.__file__, _compiled.__file__})
+            f8, ro = types.float64, types.Array(types.float64, 1, "A", readonly=True)
+            out, vec = types.float64[::1], types.float64[:, ::1]
+            flag, b = types.boolean[::1], types.boolean
+            signature = types.int64(_compiled.NAMESPACE_TYPE, types.UniTuple(f8, 3), b, b, b,
+                                    *[ro] * 14, *[out] * 7, flag, flag, vec, out, vec, vec, vec)
+            kernel = njit(cache=True, nogil=True, error_model="numpy")(_solve_run)
+            solve_unavailable = _compiled.compile_or_explain(
+                kernel, signature, _compiled.sources_digest(sources), "solver")
+            if solve_unavailable is None:
+                _kernel = kernel
+    return _kernel
+
+
+def _solve_compiled(kernel, mast, h, heading, att, t, h_cmd, heading_cmd, lever_arm, shape,
+                    same_state, realise):
+    """The array path of the exact model through the compiled kernel: the outputs as
+    arrays of ``shape`` (``S + (3,)`` for vectors), and the range check."""
+    from ._compiled import NUMBA
+
+    n = math.prod(shape)
+
+    def flat(a):
+        return np.broadcast_to(a, shape).reshape(n)
+
+    h, t, att, heading = tuple(map(flat, h)), tuple(map(flat, t)), tuple(map(flat, att)), \
+        flat(heading)
+    if same_state:
+        h_cmd, heading_cmd = h, heading
+    else:
+        h_cmd, heading_cmd = tuple(map(flat, h_cmd)), flat(heading_cmd)
+    # the outputs in their final shapes, written by the kernel through flat views
+    raw = {k: np.empty(shape) for k in ("azimuth", "elevation", "alpha", "gamma", "beta",
+                                        "range", "dist_cmd", "pointing_error")}
+    raw.update(zenith=np.empty(shape, dtype=bool), gimbal_lock=np.empty(shape, dtype=bool),
+               f_cmd=np.empty(shape + (3,)))
+    vectors = ("f_true", "boresight", "line_of_sight")
+    if realise:
+        raw.update({k: np.empty(shape + (3,)) for k in vectors})
+    unused = np.empty((0, 3))
+    close = kernel(NUMBA, tuple(float(v) for v in mast.lever_arm), same_state, lever_arm,
+                   realise, *h, heading, *att, *t, *h_cmd, heading_cmd,
+                   *(raw[k].reshape(n) for k in ("azimuth", "elevation", "alpha", "gamma",
+                                                 "beta", "range", "dist_cmd", "zenith",
+                                                 "gimbal_lock")),
+                   raw["f_cmd"].reshape(n, 3),
+                   raw["pointing_error"].reshape(n) if realise else unused[:, 0],
+                   *(raw[k].reshape(n, 3) if realise else unused for k in vectors))
+    if close:
+        _check_range(raw, shape)
+    return raw
+
+
+def _solve_array(mast, ship, target, lever_arm, model, reference, realise=True, compiled=True):
     h, heading, att = _array_state("ship", ship)
     tgt = as_vector_array("target", target)
     t = (tgt[..., 0], tgt[..., 1], tgt[..., 2])
@@ -347,6 +498,13 @@ def _solve_array(mast, ship, target, lever_arm, model, reference, realise=True):
     except ValueError:
         listed = ", ".join(f"{n} {s}" for n, s in shapes.items())
         raise InputError("ship", f"batch shapes do not broadcast: {listed}") from None
+    kernel = compiled_kernel() if compiled and model == "exact" else None
+    if kernel is not None:
+        raw = _solve_compiled(kernel, mast, h, heading, att, t, h_cmd, heading_cmd, lever_arm,
+                              shape, reference is None, realise)
+        return _as_solution(raw, shape) if realise else {
+            k: raw[k] for k in ("azimuth", "elevation", "alpha", "gamma", "beta", "f_cmd",
+                                "zenith", "gimbal_lock")}
     with np.errstate(invalid="ignore", divide="ignore"):
         if model == "exact" and math.prod(shape) > CHUNK_SAMPLES:
             raw = _evaluate_in_chunks(mast, h, heading, att, t, h_cmd, heading_cmd,
@@ -369,13 +527,23 @@ def _solve_array(mast, ship, target, lever_arm, model, reference, realise=True):
     def vec(c):
         return np.stack([np.broadcast_to(x, shape) for x in c], axis=-1)
 
+    return _as_solution({k: vec(v) if k in _VECTORS else full(v) for k, v in raw.items()},
+                        shape)
+
+
+def _as_solution(raw, shape):
+    """A :class:`Solution` of outputs that have their final shapes (``S``, ``S + (3,)``);
+    floats and bools where ``S = ()``."""
+    def one(x):
+        return x[()] if shape == () else x
+
     return Solution(
-        azimuth=full(raw["azimuth"]), elevation=full(raw["elevation"]), alpha=full(raw["alpha"]),
-        gamma=full(raw["gamma"]), beta=full(raw["beta"]), platform_centre=vec(raw["f_cmd"]),
-        true_platform_centre=vec(raw["f_true"]), range=full(raw["range"]),
-        pointing_error=full(raw["pointing_error"]), boresight=vec(raw["boresight"]),
-        line_of_sight=vec(raw["line_of_sight"]),
-        flags=SolutionFlags(full(raw["zenith"]), full(raw["gimbal_lock"])))
+        azimuth=one(raw["azimuth"]), elevation=one(raw["elevation"]), alpha=one(raw["alpha"]),
+        gamma=one(raw["gamma"]), beta=one(raw["beta"]), platform_centre=raw["f_cmd"],
+        true_platform_centre=raw["f_true"], range=one(raw["range"]),
+        pointing_error=one(raw["pointing_error"]), boresight=raw["boresight"],
+        line_of_sight=raw["line_of_sight"],
+        flags=SolutionFlags(one(raw["zenith"]), one(raw["gimbal_lock"])))
 
 
 def _realised(mast, ship, target, alpha, gamma, beta):

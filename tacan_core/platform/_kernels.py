@@ -11,30 +11,25 @@ stalls its event loop. The algorithms are described in ``servo.py``, ``metrics.p
 
 The realisation kernel writes no formula of its own: it runs
 ``kinematics.antenna.realise_sample`` (the solver's closed forms of ``exact.py``, written once
-against a math namespace ``xp``) per sample, with ``xp = NUMBA``, a namespace that numba
-compiles to ``math`` calls. numba's cache knows only this file: a change to a function it
+against a math namespace ``xp``) per sample, with ``xp = NUMBA`` (``kinematics/_compiled.py``), a namespace that
+numba compiles to ``math`` calls. numba's cache knows only this file: a change to a function it
 compiles from another file is picked up through :data:`_COMPILED_SOURCES` (a digest of
 those files kept beside the cache; a different digest empties the kernel's cache).
 """
 
 from __future__ import annotations
 
-import collections
-import hashlib
 import inspect
 import math
-import os
 import threading
 import warnings
 
 import numpy as np
-from numba import njit, types
-from numba.core import imputils
+from numba import njit
 from numba.core.errors import UnsupportedBytecodeError
-from numba.extending import (NativeValue, models, overload_attribute, overload_method,
-                             register_jitable, register_model, typeof_impl, unbox)
 
-from ..kinematics import _xp, antenna, exact, solver
+from ..kinematics import _compiled, _xp, antenna, exact, solver
+from ..kinematics._compiled import HYPOT_LARGE, HYPOT_SMALL, NUMBA, hypot  # noqa: F401
 
 _TWO_PI = 2.0 * math.pi
 
@@ -296,85 +291,6 @@ def column_peaks(x):
     return out
 
 
-# ------------------------------------------------------------------ the numba namespace
-class _Namespace:
-    """The math namespace ``xp`` of ``exact.py``'s functions inside numba kernels: the
-    same names as ``_xp.SCALAR`` (``math`` on floats), compiled."""
-
-
-NUMBA = _Namespace()
-
-
-class _NamespaceType(types.Type):
-    def __init__(self):
-        super().__init__(name="tacan_core.xp.numba")
-
-
-_NAMESPACE_TYPE = _NamespaceType()
-register_model(_NamespaceType)(models.OpaqueModel)
-
-
-@typeof_impl.register(_Namespace)
-def _typeof_namespace(val, c):
-    return _NAMESPACE_TYPE
-
-
-@imputils.lower_constant(_NamespaceType)
-def _namespace_constant(context, builder, ty, pyval):
-    return context.get_dummy_value()
-
-
-@unbox(_NamespaceType)
-def _unbox_namespace(typ, obj, c):
-    return NativeValue(c.context.get_dummy_value())
-
-
-def _method(name, fn, arity):
-    """``xp.<name>(...)`` inside numba: ``fn(...)``."""
-    if arity == 1:
-        def typer(self, a):
-            return lambda self, a: fn(a)
-    elif arity == 2:
-        def typer(self, a, b):
-            return lambda self, a, b: fn(a, b)
-    else:
-        def typer(self, a, b, c):
-            return lambda self, a, b, c: fn(a, b, c)
-    overload_method(_NamespaceType, name)(typer)
-
-
-#: Within [HYPOT_SMALL, HYPOT_LARGE] the larger of |a|, |b| can be squared without
-#: overflow or loss to underflow (2^±500).
-HYPOT_SMALL, HYPOT_LARGE = 2.0 ** -500, 2.0 ** 500
-
-
-@register_jitable
-def hypot(a, b):
-    """√(a² + b²) [same unit as a, b], within 2 ulp of ``math.hypot``.
-
-    libm's hypot (about 14 ns here, twice a sine) guards against overflow and underflow
-    that cannot happen in this range: there the plain square root is used (about 1 ns),
-    outside it (and for inf or NaN) ``math.hypot``. ``tests/test_realisation.py``
-    checks it against ``math.hypot``.
-    """
-    m = max(abs(a), abs(b))
-    if HYPOT_SMALL <= m <= HYPOT_LARGE:
-        return math.sqrt(a * a + b * b)
-    return math.hypot(a, b)
-
-
-for _name, _arity in (("sin", 1), ("cos", 1), ("sqrt", 1), ("atan2", 2)):
-    _method(_name, getattr(math, _name), _arity)
-_method("hypot", hypot, 2)
-_method("where", register_jitable(_xp._where_scalar), 3)
-_method("divisor", register_jitable(_xp._identity), 1)    # a zero range gives NaN, as numpy
-
-
-@overload_attribute(_NamespaceType, "pi")
-def _namespace_pi(self):
-    return lambda self: math.pi
-
-
 #: The functions the realisation kernel compiles from other files (each written once,
 #: for every namespace).
 _COMPILED = (
@@ -385,11 +301,12 @@ _COMPILED = (
     # the aircraft's view (view_run)
     exact.heading_to_ship, exact.rotate_x, exact.rotate_y, antenna.bearing_elevation_xp,
     antenna.view_sample)
-for _fn in _COMPILED:
-    register_jitable(_fn)
+solver.register_compiled()                   # the same registration, whichever comes first
+_compiled.jitable(*_COMPILED)
 
-_COMPILED_SOURCES = sorted({inspect.getsourcefile(f) for f in _COMPILED} | {_xp.__file__})
-_Arm = collections.namedtuple("_Arm", "lever_arm")
+_COMPILED_SOURCES = sorted({inspect.getsourcefile(f) for f in _COMPILED}
+                           | {_xp.__file__, _compiled.__file__})
+_Arm = solver._Arm
 
 
 def _realise_run(lever_arm, pos, heading, roll, pitch, yaw, target, angles, err, twist, rng,
@@ -422,34 +339,13 @@ _realise_lock = threading.Lock()
 
 
 def _sources_digest() -> str:
-    digest = hashlib.sha256()
-    for name in _COMPILED_SOURCES:
-        with open(name, "rb") as fh:
-            digest.update(fh.read())
-    return digest.hexdigest()
+    return _compiled.sources_digest(_COMPILED_SOURCES)
 
 
 def _check_compiled_sources(kernel) -> None:
     """Empty ``kernel``'s on-disk cache when a file it compiles functions from has
     changed since the cache was written (numba itself checks only this file)."""
-    path = kernel._cache.cache_path
-    if not path:
-        return
-    stamp = os.path.join(path, f"{kernel.__name__}.sources")
-    digest = _sources_digest()
-    try:
-        with open(stamp) as fh:
-            if fh.read() == digest:
-                return
-    except OSError:
-        pass
-    kernel._cache.flush()
-    try:
-        os.makedirs(path, exist_ok=True)
-        with open(stamp, "w") as fh:
-            fh.write(digest)
-    except OSError:
-        pass                                  # a read-only cache: compiled each process
+    _compiled.check_compiled_sources(kernel, _sources_digest())
 
 
 def _realise_arrays(lever_arm, pos, heading, roll, pitch, yaw, target, angles, err, twist, rng,
