@@ -244,3 +244,179 @@ def test_command_with_its_defaults_is_the_exact_lever_arm_command():
             assert abs(frames.wrap_angle(got - want)) < 1e-9
     single = command(MAST, ShipState((0.0, 0.0, 0.0), 0.3), (1000.0, 400.0, -300.0))
     assert isinstance(single.alpha, np.ndarray) and single.alpha.shape == ()
+
+
+# ------------------------------------------------------------ the compiled path
+ANGLES = ("azimuth", "elevation", "alpha", "gamma", "beta")
+
+
+def _samples_with_edges(n, seed):
+    """``n`` random ship states and targets, then the edge rows: targets straight above
+    and below the true platform centre (zenith, nadir) and ships rolled ±90° with the
+    target dead ahead (gimbal lock), at several headings."""
+    gen = np.random.default_rng(seed)
+    pos = gen.normal(size=(n, 3)) * 300.0
+    heading, roll = gen.uniform(-4, 4, n), gen.normal(size=n) * 0.4
+    pitch, yaw = gen.normal(size=n) * 0.2, gen.normal(size=n) * 0.2
+    target = gen.normal(size=(n, 3)) * 3000.0
+    edges_pos, edges_att, edges_target = [], [], []
+    for k in (-3.0, 0.0, 0.7, math.pi):
+        for sign in (-1.0, 1.0):
+            ship = ShipState((10.0, -20.0, 1.0), k, 0.2, -0.1, 0.3)
+            f = solve(MAST, ship, (5e3, 0.0, 0.0)).true_platform_centre
+            edges_pos.append(ship.position)
+            edges_att.append((k, 0.2, -0.1, 0.3))
+            edges_target.append(f + (0.0, 0.0, sign * 500.0))               # zenith, nadir
+            lock = ShipState((10.0, -20.0, 1.0), k, sign * math.pi / 2)
+            f = solve(MAST, lock, (5e3, 0.0, 0.0)).true_platform_centre
+            edges_pos.append(lock.position)
+            edges_att.append((k, sign * math.pi / 2, 0.0, 0.0))
+            edges_target.append(f + 1000.0 * np.array([math.cos(k), math.sin(k), -math.tan(0.3)]))
+    att = np.array(edges_att)
+    ship = ShipState(np.concatenate([pos, edges_pos]), np.concatenate([heading, att[:, 0]]),
+                     np.concatenate([roll, att[:, 1]]), np.concatenate([pitch, att[:, 2]]),
+                     np.concatenate([yaw, att[:, 3]]))
+    return ship, np.concatenate([target, edges_target])
+
+
+def _assert_close(got, want, names, vectors=()):
+    """Angles [rad] to 1e-12 (mod 2π), metres to 1e-12 of their scale, flags equal."""
+    for name in names:
+        a, b = np.asarray(getattr(got, name)), np.asarray(getattr(want, name))
+        assert a.shape == b.shape, name
+        if name in ("range", "platform_centre", "true_platform_centre"):
+            np.testing.assert_allclose(a, b, rtol=0, atol=1e-12 * np.abs(b).max(), err_msg=name)
+        elif name in ("boresight", "line_of_sight"):
+            np.testing.assert_allclose(a, b, rtol=0, atol=1e-12, err_msg=name)
+        else:
+            assert np.abs(frames.wrap_angle(a - b)).max() <= 1e-12, name
+    for name in ("zenith", "gimbal_lock"):
+        np.testing.assert_array_equal(getattr(got.flags, name), getattr(want.flags, name))
+
+
+@pytest.mark.parametrize("lever_arm", [True, False])
+@pytest.mark.parametrize("reference", [None, "one", "per sample"])
+def test_the_compiled_path_is_the_numpy_path_to_1e12(lever_arm, reference):
+    """The exact model's compiled kernel (every array call when numba can compile it)
+    against the numpy evaluation of the same closed forms (``compiled=False``, the
+    reference path): every output of ``solve`` and of ``command``, over random states and
+    the singular ones (zenith, nadir, gimbal lock), lever arm on and off, with and
+    without a reference state."""
+    from tacan_core.kinematics import solver
+
+    assert solver.compiled_kernel() is not None, solver.solve_unavailable
+    ship, target = _samples_with_edges(3000, seed=11)
+    n = len(ship.heading)
+    ref = {None: None, "one": ShipState((40.0, -30.0, 2.0), 0.25),
+           "per sample": ShipState(ship.position + 5.0, ship.heading - 0.01 * np.arange(n) / n)
+           }[reference]
+    args = (MAST, ship, target, lever_arm, "exact", ref)
+    fast, slow = solver._solve_array(*args), solver._solve_array(*args, compiled=False)
+    _assert_close(fast, slow, ANGLES + ("pointing_error", "range", "platform_centre",
+                                        "true_platform_centre", "boresight", "line_of_sight"))
+    if lever_arm and reference is None:                 # the edge rows are what they claim
+        assert fast.flags.zenith[-16:].sum() == 8 and fast.flags.gimbal_lock[-16:].sum() == 8
+        assert fast.pointing_error.max() < 1e-12
+    fast, slow = (solver._solve_array(*args, realise=False, compiled=c) for c in (True, False))
+    for name in ANGLES:
+        assert np.abs(frames.wrap_angle(fast[name] - slow[name])).max() <= 1e-12, name
+    np.testing.assert_allclose(fast["f_cmd"], slow["f_cmd"], rtol=0,
+                               atol=1e-12 * np.abs(slow["f_cmd"]).max())
+    for name in ("zenith", "gimbal_lock"):
+        np.testing.assert_array_equal(fast[name], slow[name])
+
+
+def test_the_answer_does_not_depend_on_the_batch():
+    """The same samples solved in one call, in pieces of several sizes (arrays of one
+    sample included), broadcast to a (N / 4, 4) batch, and one by one as Python numbers
+    (the scalar fast path): equal to 1e-12."""
+    ship, target = _samples_with_edges(1500, seed=12)
+    n = len(ship.heading)
+    whole = solve(MAST, ship, target)
+
+    def piece(sl):
+        return solve(MAST, ShipState(ship.position[sl], ship.heading[sl], ship.roll[sl],
+                                     ship.pitch[sl], ship.yaw[sl]), target[sl])
+
+    names = ANGLES + ("pointing_error", "range", "platform_centre", "true_platform_centre",
+                      "boresight", "line_of_sight")
+    for size in (1, 7, 1000):
+        parts = [piece(slice(s, s + size)) for s in range(0, n, size)]
+        joined = type(whole)(**{f: np.concatenate([getattr(p, f) for p in parts])
+                                for f in names}, flags=type(whole.flags)(
+            *(np.concatenate([getattr(p.flags, g) for p in parts])
+              for g in ("zenith", "gimbal_lock"))))
+        _assert_close(joined, whole, names)
+    grid = solve(MAST, ShipState(ship.position.reshape(-1, 4, 3), ship.heading.reshape(-1, 4),
+                                 ship.roll.reshape(-1, 4), ship.pitch.reshape(-1, 4),
+                                 ship.yaw.reshape(-1, 4)), target.reshape(-1, 4, 3))
+    assert grid.alpha.shape == (n // 4, 4) and grid.boresight.shape == (n // 4, 4, 3)
+    for name in names:
+        np.testing.assert_array_equal(np.reshape(getattr(grid, name), np.shape(getattr(whole, name))),
+                                      getattr(whole, name))
+    for i in list(range(0, n, 97)) + list(range(n - 16, n)):
+        one = solve(MAST, ShipState(tuple(ship.position[i].tolist()), float(ship.heading[i]),
+                                    float(ship.roll[i]), float(ship.pitch[i]), float(ship.yaw[i])),
+                    tuple(target[i].tolist()))
+        assert type(one.alpha) is float                     # the scalar path
+        for name in ANGLES + ("pointing_error",):
+            assert abs(frames.wrap_angle(getattr(one, name) - getattr(whole, name)[i])) <= 1e-12
+        for name in ("range", "platform_centre", "true_platform_centre"):
+            np.testing.assert_allclose(getattr(one, name), getattr(whole, name)[i], rtol=1e-12)
+        np.testing.assert_allclose(one.boresight, whole.boresight[i], rtol=0, atol=1e-12)
+        assert one.flags.zenith == whole.flags.zenith[i]
+        assert one.flags.gimbal_lock == whole.flags.gimbal_lock[i]
+
+
+@pytest.mark.parametrize("lever_arm", [True, False])
+def test_the_compiled_path_reports_a_close_target_as_the_numpy_path(lever_arm):
+    """The range check of the compiled path: the same error (field, reason, samples; the
+    distances listed to rounding)."""
+    from tacan_core.errors import InputError
+    from tacan_core.kinematics import solver
+
+    ship, target = _samples_with_edges(40, seed=13)
+    centres = solve(MAST, ship, target, lever_arm=lever_arm).platform_centre
+    target[[3, 17, 30]] = centres[[3, 17, 30]] + 1e-9
+    errors = []
+    for compiled in (True, False):
+        with pytest.raises(InputError) as info:
+            solver._solve_array(MAST, ship, target, lever_arm, "exact", None, compiled=compiled)
+        errors.append((info.value.field, info.value.reason, info.value.indices))
+    assert errors[0][0] == errors[1][0] == "target"
+    assert errors[0][2] == errors[1][2] == (3, 17, 30)
+    (head, _, fast), (head_slow, _, slow) = (e[1].partition("distances ") for e in errors)
+    assert head == head_slow == ("at the platform centre (distance < 1e-06 m) at samples "
+                                 "[(3,), (17,), (30,)], ")
+    listed = [[float(d) for d in text.removesuffix("] m").lstrip("[").split(", ")]
+              for text in (fast, slow)]
+    np.testing.assert_allclose(*listed, rtol=1e-9)
+
+
+def test_where_numba_cannot_compile_the_kernel_solve_takes_the_numpy_path(monkeypatch):
+    """A function the kernel composes that numba cannot compile (mutmut's trampolines,
+    tools/mutation/mutation): one warning, the reason kept, and ``solve`` answers through
+    the numpy path."""
+    from numba.core.errors import UnsupportedBytecodeError
+
+    from tacan_core.kinematics import _compiled, solver
+
+    class Uncompilable:
+        __name__ = "kernel"
+
+        class _cache:
+            cache_path = None
+
+        def compile(self, signature):
+            raise UnsupportedBytecodeError("Use of unsupported opcode (X) found\nmore")
+
+    with pytest.warns(RuntimeWarning, match="the solver kernel cannot be compiled"):
+        assert _compiled.compile_or_explain(Uncompilable(), None, "", "solver") == \
+            "Use of unsupported opcode (X) found"
+    ship, target = _samples_with_edges(50, seed=14)
+    monkeypatch.setattr(solver, "_kernel", None)
+    monkeypatch.setattr(solver, "solve_unavailable", "a trampoline")
+    got = solve(MAST, ship, target)
+    want = solver._solve_array(MAST, ship, target, True, "exact", None, compiled=False)
+    for name in ANGLES + ("pointing_error", "boresight"):
+        np.testing.assert_array_equal(getattr(got, name), getattr(want, name))

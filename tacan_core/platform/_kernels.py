@@ -440,7 +440,9 @@ def view_run(*args) -> bool:
 
 
 def warm_up() -> None:
-    """Compile (or load from the cache) every kernel on a tiny input."""
+    """Compile (or load from the cache) every kernel on a tiny input, and ``solve``'s
+    (``kinematics.solver.compiled_kernel``)."""
+    solver.compiled_kernel()
     z3 = np.zeros(3)
     inf3 = np.full(3, np.inf)
     m = np.zeros((3, 2, 4))
