@@ -3,8 +3,9 @@
 The kernels in ``exact.py`` are written once against ``xp``: ``SCALAR`` evaluates them
 with the ``math`` module on Python floats (a single sample in microseconds), ``ARRAY``
 with numpy ufuncs on arrays (one vectorised pass, no Python loop over samples). Both
-give the same results to rounding. A third namespace, ``_kernels.NUMBA``, compiles the
-same functions with numba inside per-sample loops (the realisation stage).
+give the same results to rounding. A third namespace, ``_compiled.NUMBA``, compiles the
+same functions with numba inside per-sample loops (``solve``'s array path of the exact
+model, the realisation stage, the aircraft's view).
 
 ``divisor(n)`` is what a length ``n`` is divided by to make a unit vector: ``n`` itself,
 except that on Python floats a zero length divides by 1 (no ZeroDivisionError; the caller

@@ -4,6 +4,13 @@ The solver validates the inputs, evaluates the chosen model (``exact.py`` or the
 ``paper.py``) for the state the command is computed for, and then measures the result on
 the *true* geometry: the boresight that the commanded α, γ, β give with the true
 attitude, against the true line of sight from the true platform centre.
+
+Three paths evaluate the same closed forms: a single sample of Python numbers on floats
+(``_xp.SCALAR``, microseconds), a batch of the exact model through a numba kernel
+(:func:`_solve_run`, :func:`exact_sample` and :func:`realised` per sample, compiled on
+first use and cached on disk) and, where numba cannot compile them and for the paper's
+model, numpy ufuncs over the batch (``_xp.ARRAY``, the reference path). They agree to
+1e-12 rad, whatever the batch (``tests/test_solve_exact.py``).
 """
 
 from __future__ import annotations
@@ -402,11 +409,12 @@ def register_compiled():
 
     leaves = (exact.attitude_trig, exact.attitude_elements, exact.ship_to_heading,
               exact.geo_to_heading, exact.heading_to_geo, exact.command_angles,
-              exact.gimbal_angles, exact.gimbal_trig, exact.boresight_in_ship,
-              exact.angle_between, _xp.wrap_pi, _add, _sub, true_geometry, _realise)
+              exact.boresight_in_ship, exact.angle_between, _xp.wrap_pi, _add, _sub,
+              true_geometry, _realise)
+    inlined = (exact_sample, realised, exact.gimbal_angles, exact.gimbal_trig)
     _compiled.jitable(*leaves)
-    _compiled.jitable(exact_sample, realised, inline=True)
-    return leaves + (exact_sample, realised)
+    _compiled.jitable(*inlined, inline=True)
+    return leaves + inlined
 
 
 def compiled_kernel():

@@ -9,9 +9,10 @@ about its boresight away from the ideal antenna frame, defined in docs/conventio
 ("Twist error").
 
 :func:`realise_sample` (``kinematics/antenna.py``) composes those functions once;
-:func:`realise` runs it in one numba pass over the samples (``_kernels.realise_run``, the functions compiled with the
-numba math namespace: no (N,)-sized temporaries), where ``solve`` evaluates the same
-functions with numpy. The two agree to rounding (a few ulp: the kernel's ``hypot`` is a
+:func:`realise` runs it in one numba pass over the samples (``_kernels.realise_run``, the
+functions compiled with the numba math namespace: no (N,)-sized temporaries), as
+``solve``'s array path does (``solver._solve_run``). The kernel agrees with numpy's
+evaluation of the same functions to rounding (a few ulp: the kernel's ``hypot`` is a
 square root where nothing can overflow); ``tests/test_realisation.py`` checks the
 kernel against 3x3 matrix products and scipy's swing-twist decomposition.
 
