@@ -370,8 +370,8 @@ def test_the_answer_does_not_depend_on_the_batch():
 
 @pytest.mark.parametrize("lever_arm", [True, False])
 def test_the_compiled_path_reports_a_close_target_as_the_numpy_path(lever_arm):
-    """The range check of the compiled path: the same error (field, reason, samples; the
-    distances listed to rounding)."""
+    """A target at the platform centre in the compiled path: the numpy path's error
+    (field, reason, samples and distances: the kernel hands such a batch to it)."""
     from tacan_core.errors import InputError
     from tacan_core.kinematics import solver
 
@@ -383,14 +383,9 @@ def test_the_compiled_path_reports_a_close_target_as_the_numpy_path(lever_arm):
         with pytest.raises(InputError) as info:
             solver._solve_array(MAST, ship, target, lever_arm, "exact", None, compiled=compiled)
         errors.append((info.value.field, info.value.reason, info.value.indices))
-    assert errors[0][0] == errors[1][0] == "target"
-    assert errors[0][2] == errors[1][2] == (3, 17, 30)
-    (head, _, fast), (head_slow, _, slow) = (e[1].partition("distances ") for e in errors)
-    assert head == head_slow == ("at the platform centre (distance < 1e-06 m) at samples "
-                                 "[(3,), (17,), (30,)], ")
-    listed = [[float(d) for d in text.removesuffix("] m").lstrip("[").split(", ")]
-              for text in (fast, slow)]
-    np.testing.assert_allclose(*listed, rtol=1e-9)
+    assert errors[0] == errors[1] and errors[0][0] == "target" and errors[0][2] == (3, 17, 30)
+    assert errors[0][1].startswith("at the platform centre (distance < 1e-06 m) at samples "
+                                   "[(3,), (17,), (30,)], distances [")
 
 
 def test_where_numba_cannot_compile_the_kernel_solve_takes_the_numpy_path(monkeypatch):

@@ -362,14 +362,14 @@ def _evaluate_in_chunks(mast, h, heading, att, t, h_cmd, heading_cmd, lever_arm,
 # --------------------------------------------------------------------- compiled path
 def _solve_run(xp, lever_arm_m, same_state, lever_arm, realise, hx, hy, hz, heading, roll,
                pitch, yaw, tx, ty, tz, cx, cy, cz, cheading, azimuth, elevation, alpha, gamma,
-               beta, rng, dist_cmd, zenith, lock, f_cmd, error, f_true, bore, los):
+               beta, rng, zenith, lock, f_cmd, error, f_true, bore, los):
     """:func:`exact_sample` and, with ``realise``, :func:`realised` for each of the N
     samples, compiled by numba with ``xp = _compiled.NUMBA``: the exact model's array path.
 
     Inputs (N,) components of h, K, φ, θ, ψ, the target and (unless ``same_state``) the
     reference's h and K; outputs (N,) and (N, 3) (the realisation's (0, 3) where not
     ``realise``). Returns how many samples have the target within ``MIN_RANGE_M`` of the
-    commanded or the true platform centre."""
+    commanded or the true platform centre (the caller then reports them)."""
     arm = _Arm(lever_arm_m)
     close = 0
     for k in range(heading.shape[0]):
@@ -378,7 +378,7 @@ def _solve_run(xp, lever_arm_m, same_state, lever_arm, realise, hx, hy, hz, head
             xp, arm, h, heading[k], (roll[k], pitch[k], yaw[k]), (tx[k], ty[k], tz[k]),
             (cx[k], cy[k], cz[k]), cheading[k], lever_arm, same_state)
         azimuth[k], elevation[k], alpha[k], gamma[k], beta[k] = az, el, a, g, b
-        rng[k], dist_cmd[k], zenith[k], lock[k] = r, d, zen, lk
+        rng[k], zenith[k], lock[k] = r, zen, lk
         for i in range(3):
             f_cmd[k, i] = f[i]
         if d < MIN_RANGE_M or r < MIN_RANGE_M:
@@ -438,7 +438,7 @@ def compiled_kernel():
             out, vec = types.float64[::1], types.float64[:, ::1]
             flag, b = types.boolean[::1], types.boolean
             signature = types.int64(_compiled.NAMESPACE_TYPE, types.UniTuple(f8, 3), b, b, b,
-                                    *[ro] * 14, *[out] * 7, flag, flag, vec, out, vec, vec, vec)
+                                    *[ro] * 14, *[out] * 6, flag, flag, vec, out, vec, vec, vec)
             kernel = njit(cache=True, nogil=True, error_model="numpy")(_solve_run)
             solve_unavailable = _compiled.compile_or_explain(
                 kernel, signature, _compiled.sources_digest(sources), "solver")
@@ -450,7 +450,8 @@ def compiled_kernel():
 def _solve_compiled(kernel, mast, h, heading, att, t, h_cmd, heading_cmd, lever_arm, shape,
                     same_state, realise):
     """The array path of the exact model through the compiled kernel: the outputs as
-    arrays of ``shape`` (``S + (3,)`` for vectors), and the range check."""
+    arrays of ``shape`` (``S + (3,)`` for vectors); None where a target is within
+    ``MIN_RANGE_M`` of the platform centre (the numpy path then reports it)."""
     from ._compiled import NUMBA
 
     n = math.prod(shape)
@@ -466,24 +467,21 @@ def _solve_compiled(kernel, mast, h, heading, att, t, h_cmd, heading_cmd, lever_
         h_cmd, heading_cmd = tuple(map(flat, h_cmd)), flat(heading_cmd)
     # the outputs in their final shapes, written by the kernel through flat views
     raw = {k: np.empty(shape) for k in ("azimuth", "elevation", "alpha", "gamma", "beta",
-                                        "range", "dist_cmd", "pointing_error")}
+                                        "range")}
     raw.update(zenith=np.empty(shape, dtype=bool), gimbal_lock=np.empty(shape, dtype=bool),
                f_cmd=np.empty(shape + (3,)))
     vectors = ("f_true", "boresight", "line_of_sight")
+    unused = np.empty((0, 3))                 # the realisation's outputs, not wanted
     if realise:
-        raw.update({k: np.empty(shape + (3,)) for k in vectors})
-    unused = np.empty((0, 3))
+        raw.update(pointing_error=np.empty(shape), **{k: np.empty(shape + (3,)) for k in vectors})
     close = kernel(NUMBA, tuple(float(v) for v in mast.lever_arm), same_state, lever_arm,
                    realise, *h, heading, *att, *t, *h_cmd, heading_cmd,
                    *(raw[k].reshape(n) for k in ("azimuth", "elevation", "alpha", "gamma",
-                                                 "beta", "range", "dist_cmd", "zenith",
-                                                 "gimbal_lock")),
+                                                 "beta", "range", "zenith", "gimbal_lock")),
                    raw["f_cmd"].reshape(n, 3),
                    raw["pointing_error"].reshape(n) if realise else unused[:, 0],
                    *(raw[k].reshape(n, 3) if realise else unused for k in vectors))
-    if close:
-        _check_range(raw, shape)
-    return raw
+    return None if close else raw
 
 
 def _solve_array(mast, ship, target, lever_arm, model, reference, realise=True, compiled=True):
@@ -510,9 +508,10 @@ def _solve_array(mast, ship, target, lever_arm, model, reference, realise=True, 
     if kernel is not None:
         raw = _solve_compiled(kernel, mast, h, heading, att, t, h_cmd, heading_cmd, lever_arm,
                               shape, reference is None, realise)
-        return _as_solution(raw, shape) if realise else {
-            k: raw[k] for k in ("azimuth", "elevation", "alpha", "gamma", "beta", "f_cmd",
-                                "zenith", "gimbal_lock")}
+        if raw is not None:
+            return _as_solution(raw, shape) if realise else {
+                k: raw[k] for k in ("azimuth", "elevation", "alpha", "gamma", "beta", "f_cmd",
+                                    "zenith", "gimbal_lock")}
     with np.errstate(invalid="ignore", divide="ignore"):
         if model == "exact" and math.prod(shape) > CHUNK_SAMPLES:
             raw = _evaluate_in_chunks(mast, h, heading, att, t, h_cmd, heading_cmd,
