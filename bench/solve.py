@@ -7,9 +7,9 @@ formulas (no validation, no flags, no blocking), and a per-sample Python loop ov
 
 - N = 10^6: solve >= 8x the scipy pipeline, and within 1.5x of the fused expression;
 - a single-sample call under 30 µs;
-- at the largest N, ``solve`` against a fused numba kernel of the same outputs (every one
-  ``solve`` returns), on 1 core and on 2 (numba ``parallel`` on 2 threads; ``solve`` in 2
-  threads on halves of the samples): goal at most 1.5x.
+- at N = 10^5 and 10^6, ``solve`` against a fused numba kernel of the same outputs (every
+  one ``solve`` returns), on 1 core and on 2 (numba ``parallel`` on 2 threads; ``solve`` in
+  2 threads on halves of the samples): goal at most 1.5x.
 
 Usage: ``python bench/solve.py [--quick]`` (``--quick`` stops at N = 10^5).
 """
@@ -242,7 +242,8 @@ def main(argv=None) -> int:
           "(goal <= 1.5)")
     print(f"single-sample solve: {single * 1e6:.1f} µs (goal < 30)")
     if not args.no_numba:
-        compiled(max(ratios))
+        for n in (n for n in sizes if n >= 10 ** 5):
+            compiled(n)
     return 0
 
 
