@@ -671,7 +671,7 @@ class Command:
 def command(mast: Mast, ship: ShipState, target, lever_arm: bool = True, model: str = "exact",
             reference: ShipState | None = None) -> Command:
     """The command of :func:`solve` (command and gimbal angles, f, flags) without the
-    realisation on the true ship (pointing error, boresight, ...): about 40 % cheaper.
+    realisation on the true ship (pointing error, boresight, ...): about 30 % cheaper.
     Same arguments and errors; always arrays."""
     _check_options(mast, ship, lever_arm, model, reference)
     raw = _solve_array(mast, ship, target, bool(lever_arm), model, reference, realise=False)
@@ -683,7 +683,7 @@ def command(mast: Mast, ship: ShipState, target, lever_arm: bool = True, model: 
 def gimbal_angles_only(mast: Mast, ship: ShipState, target, lever_arm: bool = True,
                        model: str = "exact", reference: ShipState | None = None):
     """``(alpha, gamma, beta)`` [rad] of :func:`solve`, without the realisation on the true
-    ship (pointing error, boresight, ...): about 40 % cheaper. Same arguments and errors."""
+    ship (pointing error, boresight, ...): about 30 % cheaper. Same arguments and errors."""
     c = command(mast, ship, target, lever_arm, model, reference)
     return c.alpha, c.gamma, c.beta
 
