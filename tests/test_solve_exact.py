@@ -352,8 +352,8 @@ def test_the_answer_does_not_depend_on_the_batch():
                                  ship.yaw.reshape(-1, 4)), target.reshape(-1, 4, 3))
     assert grid.alpha.shape == (n // 4, 4) and grid.boresight.shape == (n // 4, 4, 3)
     for name in names:
-        np.testing.assert_array_equal(np.reshape(getattr(grid, name), np.shape(getattr(whole, name))),
-                                      getattr(whole, name))
+        want = getattr(whole, name)
+        np.testing.assert_array_equal(np.reshape(getattr(grid, name), np.shape(want)), want)
     for i in list(range(0, n, 97)) + list(range(n - 16, n)):
         one = solve(MAST, ShipState(tuple(ship.position[i].tolist()), float(ship.heading[i]),
                                     float(ship.roll[i]), float(ship.pitch[i]), float(ship.yaw[i])),

@@ -11,9 +11,10 @@ stalls its event loop. The algorithms are described in ``servo.py``, ``metrics.p
 
 The realisation kernel writes no formula of its own: it runs
 ``kinematics.antenna.realise_sample`` (the solver's closed forms of ``exact.py``, written once
-against a math namespace ``xp``) per sample, with ``xp = NUMBA`` (``kinematics/_compiled.py``), a namespace that
-numba compiles to ``math`` calls. numba's cache knows only this file: a change to a function it
-compiles from another file is picked up through :data:`_COMPILED_SOURCES` (a digest of
+against a math namespace ``xp``) per sample, with ``xp = NUMBA``
+(``kinematics/_compiled.py``), a namespace that numba compiles to ``math`` calls. numba's
+cache knows only this file: a change to a function it compiles from another file is picked
+up through :data:`_COMPILED_SOURCES` (a digest of
 those files kept beside the cache; a different digest empties the kernel's cache).
 """
 
@@ -378,17 +379,9 @@ def realise_run(*args) -> None:
     if not _realise_ready and realise_unavailable is None:   # once decided, no lock
         with _realise_lock:                   # the first calls may come from several threads
             if not _realise_ready and realise_unavailable is None:
-                _check_compiled_sources(_realise_dispatcher)
-                try:
-                    _realise_dispatcher.compile(_REALISE_SIGNATURE)
-                except UnsupportedBytecodeError as exc:
-                    realise_unavailable = str(exc).splitlines()[0]
-                    warnings.warn("tacan_core: the realisation kernel cannot be compiled "
-                                  f"({realise_unavailable}); using numpy arrays instead",
-                                  RuntimeWarning, stacklevel=2)
-                else:
-                    _realise_dispatcher.disable_compile()
-                    _realise_ready = True
+                realise_unavailable = _compiled.compile_or_explain(
+                    _realise_dispatcher, _REALISE_SIGNATURE, _sources_digest(), "realisation")
+                _realise_ready = realise_unavailable is None
     if _realise_ready:
         _realise_dispatcher(*args)
     else:
