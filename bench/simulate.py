@@ -5,7 +5,13 @@ Goals: the whole chain under 1 s, and at most 2x ``solve`` alone. Also: the stag
 one, the ideal platform (stencil rates), and the cold start of the numba kernels (a fresh
 interpreter, with an empty cache and with the cache filled).
 
-Usage: ``python bench/simulate.py [--samples N] [--repeat R] [--no-cold]``.
+The chain is evaluated at its output samples (``oversampling=1``) by default, as these
+goals were stated: with the automatic evaluation rate (``--oversampling 0``) a controller
+period is seen at ``simulation.CONTROLLER_SAMPLES`` points, 16 times the samples, and
+10^6 output samples exceed ``MAX_SIMULATION_SAMPLES`` unless ``max_samples`` is raised
+(the bench raises it to what it asks for).
+
+Usage: ``python bench/simulate.py [--samples N] [--repeat R] [--oversampling K] [--no-cold]``.
 """
 
 from __future__ import annotations
@@ -84,6 +90,8 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--samples", type=int, default=1_000_000)
     ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--oversampling", type=int, default=1,
+                    help="evaluation samples per output sample (0: automatic)")
     ap.add_argument("--no-cold", action="store_true")
     ap.add_argument("--wall", action="store_true", help="wall-clock instead of CPU time")
     args = ap.parse_args()
@@ -93,15 +101,20 @@ def main() -> int:
     n = args.samples
     duration = n / RATE_HZ
     print(f"tacan_core {core.__version__}, numpy {np.__version__}, {load()}")
-    print(f"N = {n} samples (frigate-ss5-harmonic at {RATE_HZ:g} Hz); "
+    print(f"N = {n} samples (frigate-ss5-harmonic at {RATE_HZ:g} Hz), oversampling "
+          f"{args.oversampling or 'automatic'}; "
           f"{'wall-clock' if args.wall else 'CPU'} time, best of {args.repeat}\n")
     core.servo.warm_up()
     t = np.arange(n) / RATE_HZ
     ship, target = scene(SC.track, SC.motion, SC.target, t)
 
+    oversampling = args.oversampling or None
+    limit = n * (args.oversampling or core.simulation.MAX_OVERSAMPLING)
+
     def chain():
         return simulate(SC.mast, SC.track, SC.motion, SC.target, duration, RATE_HZ,
-                        sensor=SENSOR, servo=SERVO, inhibit=INHIBIT)
+                        sensor=SENSOR, servo=SERVO, inhibit=INHIBIT,
+                        oversampling=oversampling, max_samples=limit)
 
     res = chain()
     # solve and the chain alternately, so that a change of the machine's load hits both
