@@ -76,7 +76,7 @@ def test_a_check_refusing_the_whole_design_names_the_design():
 
     with pytest.raises(InputError) as e:
         ops.check_spec(_spec([1.5, 7.5]), check)
-    assert e.value.field == "design" and "is not a design" in e.value.reason
+    assert e.value.field == "design" and e.value.reason.startswith("is not a design (")
 
 
 def test_the_operability_of_hand_made_cells():

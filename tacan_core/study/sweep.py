@@ -329,7 +329,7 @@ def check_spec(spec: SweepSpec, check: Callable[[dict[str, Any]], Any], time_lim
             raise SweepSpecError(exc.field, exc.reason, i, values) from None
         except InputError as exc:
             where = _grid_field(spec, exc.field)
-            named = where in (f'grid["{exc.field}"]', f"base.{exc.field}")
+            named = not exc.field or where in (f'grid["{exc.field}"]', f"base.{exc.field}")
             raise SweepSpecError(where, exc.reason if named else f"{exc.field}: {exc.reason}", i, values) from None
 
 
