@@ -268,3 +268,25 @@ def test_a_capytaine_dataset_gives_its_panel_count_to_the_provenance():
                                 center_of_mass=(70.0, 0.0, 1.4), gyradii=(7.6, 35.5, 35.5))
     v = waves.vessel_from_capytaine(ds)
     assert v.provenance["panels"] == 2 * len(faces)
+
+
+def test_a_likelihood_still_rising_at_the_shape_bound_is_refused():
+    """Excesses of 2 to 2.001 over a threshold of 1: the profile log-likelihood
+    ℓ_p(k) = n ln k − n ln M(k) + (k − 1) Σ ln z still rises at the bound k_max = 700 / max ln z
+    (scipy's bounded search ends at the bound), so the likelihood has no maximum inside the
+    range, and the fit is refused rather than returned at the bound."""
+    from scipy.optimize import minimize_scalar
+
+    y = np.random.default_rng(0).uniform(2.0, 2.001, 50)
+    log_z = np.log(y)
+    k_max = 700.0 / log_z.max()
+
+    def minus_profile(k):
+        m = np.mean(np.expm1(k * log_z))
+        return -(y.size * math.log(k) - y.size * math.log(m) + (k - 1.0) * log_z.sum())
+
+    best = minimize_scalar(minus_profile, bounds=(1.0, k_max), method="bounded",
+                           options={"xatol": 1e-9})
+    assert best.x > k_max * (1 - 1e-6)          # the premise: no interior maximum
+    with pytest.raises(ValueError, match="the likelihood has no maximum inside"):
+        extremes.weibull_fit(y, 1.0)
