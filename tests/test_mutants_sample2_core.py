@@ -290,3 +290,18 @@ def test_a_likelihood_still_rising_at_the_shape_bound_is_refused():
     assert best.x > k_max * (1 - 1e-6)          # the premise: no interior maximum
     with pytest.raises(ValueError, match="the likelihood has no maximum inside"):
         extremes.weibull_fit(y, 1.0)
+
+
+def test_a_sections_file_with_other_than_four_columns_is_refused(tmp_path):
+    """The sections file's four columns (station_x_m, point, y_m, z_m): a fifth column is
+    refused naming the file, not read as a shifted table, and the bundled file reads."""
+    src = Path(hull.__file__).with_name("data") / "dtmb5415_sections.csv"
+    x, yz = hull.read_sections(src)
+    lines = src.read_text().splitlines()
+    extra = tmp_path / "five.csv"
+    extra.write_text("\n".join([lines[0] + ",extra"] + [ln + ",0" for ln in lines[1:]]) + "\n")
+    with pytest.raises(InputError) as e:
+        hull.read_sections(extra)
+    assert e.value.field == "sections"
+    assert e.value.reason == f"{extra}: expected 4 columns (station_x_m, point, y_m, z_m), got 5"
+    assert yz.shape == (x.size, int(np.loadtxt(src, delimiter=",", skiprows=1)[:, 1].max()) + 1, 2)

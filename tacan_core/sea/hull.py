@@ -64,7 +64,9 @@ AXIS_SIGN = np.array([1.0, -1.0, -1.0, 1.0, -1.0, -1.0])
 
 # ---------------------------------------------------------------------- geometry
 def read_sections(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
-    """Stations and section points of a ``*_sections.csv`` file (``scripts/hull_sections``).
+    """Stations and section points of a ``*_sections.csv`` file (``scripts/hull_sections``):
+    a header line, then the four columns ``station_x_m, point, y_m, z_m`` (another count is
+    refused, naming ``sections``).
 
     Returns
     -------
@@ -75,6 +77,9 @@ def read_sections(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
         from the keel (y = 0) to the waterline, equally spaced in arc length.
     """
     data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    if data.shape[1] != 4:
+        raise InputError("sections", f"{path}: expected 4 columns (station_x_m, point, y_m, z_m), "
+                                     f"got {data.shape[1]}")
     x = np.unique(data[:, 0])
     points = int(data[:, 1].max()) + 1
     if data.shape[0] != x.size * points:
