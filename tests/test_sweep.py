@@ -686,3 +686,39 @@ def test_interrupt_kills_the_workers_first_and_cancels_in_one_request():
         if worker.poll() is None:
             worker.kill()
             worker.wait()
+
+
+class _Closing:
+    """A cluster whose close fails the way its caller says."""
+
+    def __init__(self, fail):
+        self.fail, self.closed = fail, False
+
+    def close(self):
+        self.closed = True
+        self.fail()
+
+
+def _update_worker_status():  # the name of distributed's watcher method that raises
+    raise KeyError("tcp://127.0.0.1:1")
+
+
+def _elsewhere():
+    raise KeyError("tcp://127.0.0.1:1")
+
+
+def test_close_cluster_rides_over_only_the_worker_status_race():
+    """distributed's cluster watcher fails with a KeyError for a removed worker it never saw
+    registered: that one is dropped; a KeyError from anywhere else, or another error, is
+    raised."""
+    race = _Closing(_update_worker_status)
+    engine.close_cluster(race)
+    assert race.closed
+    with pytest.raises(KeyError):
+        engine.close_cluster(_Closing(_elsewhere))
+
+    def other():
+        raise RuntimeError("closing failed")
+
+    with pytest.raises(RuntimeError, match="closing failed"):
+        engine.close_cluster(_Closing(other))

@@ -50,8 +50,12 @@ SLOW = {"name": "slow", "block_runs": 4,
 
 @pytest.fixture(scope="module")
 def dask_client():
-    with engine.local_cluster(2) as cluster, distributed.Client(cluster) as c:
-        yield c
+    cluster = engine.local_cluster(2)
+    try:
+        with distributed.Client(cluster) as c:
+            yield c
+    finally:
+        engine.close_cluster(cluster)
 
 
 @pytest.fixture
@@ -59,8 +63,12 @@ def own_client():
     """A cluster of the test's own, for a test whose DELETE of a running sweep kills the
     cluster's worker processes (their nannies start new ones, which on a loaded machine can
     take longer than the next test waits): the module's cluster is never killed."""
-    with engine.local_cluster(2) as cluster, distributed.Client(cluster) as c:
-        yield c
+    cluster = engine.local_cluster(2)
+    try:
+        with distributed.Client(cluster) as c:
+            yield c
+    finally:
+        engine.close_cluster(cluster)
 
 
 def _app(directory: Path, dask_client=None, **limits):

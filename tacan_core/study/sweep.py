@@ -36,6 +36,7 @@ import os
 import sys
 import threading
 import time
+import traceback
 import tomllib
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -46,7 +47,7 @@ from ..errors import InputError
 
 __all__ = ["SweepSpec", "SweepSpecError", "load_spec", "parse_spec", "check_spec", "run_sweep",
            "read_results", "read_spec", "sweep_state", "interrupt_runs", "completed_blocks", "prepare_dir",
-           "local_cluster", "flatten", "set_path", "Progress", "DEFAULT_BLOCK_RUNS", "SPEC_FILE", "SPEC_KEYS",
+           "local_cluster", "close_cluster", "flatten", "set_path", "Progress", "DEFAULT_BLOCK_RUNS", "SPEC_FILE", "SPEC_KEYS",
            "tune_worker_malloc", "WORKER_MMAP_THRESHOLD"]
 
 #: Runs per block (per Parquet file) unless the spec says otherwise.
@@ -597,6 +598,25 @@ def local_cluster(workers: int | None = None):
                         scheduler_kwargs={"dashboard_address": "127.0.0.1:0"})
 
 
+def close_cluster(cluster: Any) -> None:
+    """Close a :func:`local_cluster`, riding over one race of distributed's own.
+
+    ``SpecCluster._update_worker_status`` looks a removed worker up by its address in the
+    cluster's copy of the scheduler's worker table; a worker that registered while the
+    cluster was subscribing to those updates is not in that copy, so when it is removed (a
+    sweep's cancel kills a busy worker) the cluster's watcher fails with a ``KeyError``
+    that ``close`` raises, after the scheduler and the workers have been closed
+    (https://github.com/dask/distributed/issues/5407). That ``KeyError`` is dropped; any
+    other error is raised.
+    """
+    try:
+        cluster.close()
+    except KeyError as exc:
+        frames = traceback.extract_tb(exc.__traceback__)
+        if not frames or frames[-1].name != "_update_worker_status":
+            raise
+
+
 @contextlib.contextmanager
 def dask_client(client: Any = None, scheduler: str | None = None, workers: int | None = None):
     """``client`` itself when given; otherwise a ``distributed.Client`` of ``scheduler`` (an
@@ -614,7 +634,7 @@ def dask_client(client: Any = None, scheduler: str | None = None, workers: int |
         cluster = own.cluster
         own.close()
         if cluster is not None and not scheduler:
-            cluster.close()
+            close_cluster(cluster)
 
 
 class VersionMismatch(RuntimeError):
