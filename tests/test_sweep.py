@@ -213,7 +213,7 @@ def test_a_worker_killed_during_the_sweep(tmp_path):
     _no_cluster_under_mutmut()
     spec = engine.parse_spec({**SMALL, "block_runs": 2, "name": "killed"})
     killed: dict[str, object] = {}
-    with engine.local_cluster(2) as cluster, distributed.Client(cluster) as c:
+    with engine.dask_client(workers=2) as c:   # closed through engine.close_cluster
         pids = c.run(os.getpid)
 
         def on_block(block: int, runs_done: int) -> None:

@@ -50,12 +50,8 @@ SLOW = {"name": "slow", "block_runs": 4,
 
 @pytest.fixture(scope="module")
 def dask_client():
-    cluster = engine.local_cluster(2)
-    try:
-        with distributed.Client(cluster) as c:
-            yield c
-    finally:
-        engine.close_cluster(cluster)
+    with engine.dask_client(workers=2) as c:   # closed through engine.close_cluster
+        yield c
 
 
 @pytest.fixture
@@ -63,12 +59,8 @@ def own_client():
     """A cluster of the test's own, for a test whose DELETE of a running sweep kills the
     cluster's worker processes (their nannies start new ones, which on a loaded machine can
     take longer than the next test waits): the module's cluster is never killed."""
-    cluster = engine.local_cluster(2)
-    try:
-        with distributed.Client(cluster) as c:
-            yield c
-    finally:
-        engine.close_cluster(cluster)
+    with engine.dask_client(workers=2) as c:   # closed through engine.close_cluster
+        yield c
 
 
 def _app(directory: Path, dask_client=None, **limits):
