@@ -305,3 +305,18 @@ def test_a_sections_file_with_other_than_four_columns_is_refused(tmp_path):
     assert e.value.field == "sections"
     assert e.value.reason == f"{extra}: expected 4 columns (station_x_m, point, y_m, z_m), got 5"
     assert yz.shape == (x.size, int(np.loadtxt(src, delimiter=",", skiprows=1)[:, 1].max()) + 1, 2)
+
+
+def test_a_record_of_no_duration_has_no_peak_rate_and_no_maximum():
+    """A record of 0 s gives no peak rate (n_D = 0, so q n_D <= 1): the MPM and its
+    interval are None, as documented, rather than a division by zero."""
+    x = np.sin(np.linspace(0.0, 40.0 * np.pi, 4001)) * np.linspace(1.0, 2.0, 4001)
+    got = extremes.most_probable_maximum(x, 0.0, 10_800.0)
+    assert got.peak_rate == 0.0 and got.value is None and got.ci90 is None
+
+
+def test_the_mean_curve_of_one_point_curves_is_their_mean_level():
+    """Exceedance curves of one point each, in the wire's object form: the mean curve is the
+    mean level at that probability (the level's key read from the point itself)."""
+    curves = [[{"error_deg": 0.1, "probability": 0.5}], [{"error_deg": 0.3, "probability": 0.5}]]
+    assert ensemble._curve_mean(curves) == [{"error_deg": pytest.approx(0.2, abs=1e-15), "probability": 0.5}]
