@@ -53,32 +53,39 @@ def test_a_weibull_of_two_values_has_the_closed_form_shape():
         extremes.weibull_fit([1.0])
 
 
+def _profile_maximum(y, u):
+    """(k, k_max): scipy's bounded maximum over 1 <= k <= k_max = 700 / max ln(y/u) of the
+    left-truncated Weibull's profile log-likelihood ℓ_p(k) = n ln k − n ln M(k) + (k − 1) Σ ln z,
+    z = y/u, M(k) = mean(z^k − 1)."""
+    from scipy.optimize import minimize_scalar
+
+    log_z = np.log(np.asarray(y) / u)
+    k_max = 700.0 / log_z.max()
+
+    def minus_profile(k):
+        m = np.mean(np.expm1(k * log_z))
+        return -(log_z.size * math.log(k) - log_z.size * math.log(m) + (k - 1.0) * log_z.sum())
+
+    best = minimize_scalar(minus_profile, bounds=(1.0, k_max), method="bounded", options={"xatol": 1e-9})
+    return float(best.x), k_max
+
+
 def test_a_tight_cluster_far_above_the_threshold_fits_where_the_likelihood_peaks():
     """Excesses of 2 to 2.01 over a threshold of 1: the shape is near its bound
     700 / max ln(y/u) (about 0.8 of it for the moment estimate), where M(k) = mean(z^k − 1)
     reaches e^500; the fit is the maximum of the profile log-likelihood
     ℓ_p(k) = n ln k − n ln M(k) + (k − 1) Σ ln z found by scipy's bounded search, without
     an overflow or a warning."""
-    from scipy.optimize import minimize_scalar
-
     y = np.random.default_rng(0).uniform(2.0, 2.01, 50)
     u = 1.0
-    log_z = np.log(y / u)
-    k_max = 700.0 / log_z.max()
-
-    def minus_profile(k):
-        m = np.mean(np.expm1(k * log_z))
-        return -(y.size * math.log(k) - y.size * math.log(m) + (k - 1.0) * log_z.sum())
-
-    best = minimize_scalar(minus_profile, bounds=(1.0, k_max), method="bounded",
-                           options={"xatol": 1e-9})
+    best_k, k_max = _profile_maximum(y, u)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         fit = extremes.weibull_fit(y, u)
     # ℓ_p is a difference of terms of 3e4 near a flat maximum: scipy's k is good to ~1e-6
-    assert fit.shape == pytest.approx(best.x, rel=1e-5)
+    assert fit.shape == pytest.approx(best_k, rel=1e-5)
     assert 0.5 < fit.shape / k_max < 1.0
-    m = np.mean(np.expm1(fit.shape * log_z))
+    m = np.mean(np.expm1(fit.shape * np.log(y / u)))
     assert math.log(fit.scale) == pytest.approx(math.log(u) + math.log(m) / fit.shape, rel=1e-12)
     # 1000 times the threshold with a spread of 1e-3: the maximum lies beyond the bound
     # (the moment estimate is 40 times it), a refusal that overflows nothing on the way
@@ -275,19 +282,9 @@ def test_a_likelihood_still_rising_at_the_shape_bound_is_refused():
     ℓ_p(k) = n ln k − n ln M(k) + (k − 1) Σ ln z still rises at the bound k_max = 700 / max ln z
     (scipy's bounded search ends at the bound), so the likelihood has no maximum inside the
     range, and the fit is refused rather than returned at the bound."""
-    from scipy.optimize import minimize_scalar
-
     y = np.random.default_rng(0).uniform(2.0, 2.001, 50)
-    log_z = np.log(y)
-    k_max = 700.0 / log_z.max()
-
-    def minus_profile(k):
-        m = np.mean(np.expm1(k * log_z))
-        return -(y.size * math.log(k) - y.size * math.log(m) + (k - 1.0) * log_z.sum())
-
-    best = minimize_scalar(minus_profile, bounds=(1.0, k_max), method="bounded",
-                           options={"xatol": 1e-9})
-    assert best.x > k_max * (1 - 1e-6)          # the premise: no interior maximum
+    best_k, k_max = _profile_maximum(y, 1.0)
+    assert best_k > k_max * (1 - 1e-6)          # the premise: no interior maximum
     with pytest.raises(ValueError, match="the likelihood has no maximum inside"):
         extremes.weibull_fit(y, 1.0)
 
