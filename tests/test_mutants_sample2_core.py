@@ -317,3 +317,17 @@ def test_the_mean_curve_of_one_point_curves_is_their_mean_level():
     mean level at that probability (the level's key read from the point itself)."""
     curves = [[{"error_deg": 0.1, "probability": 0.5}], [{"error_deg": 0.3, "probability": 0.5}]]
     assert ensemble._curve_mean(curves) == [{"error_deg": pytest.approx(0.2, abs=1e-15), "probability": 0.5}]
+
+
+def test_a_cell_at_the_longest_period_is_a_cell_and_an_unknown_spectrum_is_named():
+    """Tz is documented in [1, 28] s, both ends included: a cell at 28 s is read, one at
+    28.5 s refused; converting a period for a spectrum the climates do not know is refused
+    naming ``spectrum``."""
+    c = climate.from_table([2.0, 3.0], [climate.MAX_TZ_S, 9.5], [1, 3])
+    assert sorted(float(t) for t in c.tz_s) == [9.5, 28.0]
+    with pytest.raises(InputError) as e:
+        climate.from_table([2.0], [28.5], [1])
+    assert e.value.field == "climate"
+    with pytest.raises(InputError) as e:
+        climate.tp_from_tz(8.0, "bretschneider")
+    assert (e.value.field, e.value.reason) == ("spectrum", "must be pierson-moskowitz or jonswap, got 'bretschneider'")

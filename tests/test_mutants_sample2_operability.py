@@ -162,3 +162,18 @@ def test_a_bracket_a_rounding_hair_over_the_tolerance_is_narrow_enough(tmp_path,
     assert line["upper_hs_m"] - line["limiting_hs_m"] == pytest.approx(top / 8, rel=1e-12)
     assert result["bisection_runs"] == (2 + 1 + 1 + 1) * len(spec.seeds)
     assert not (tmp_path / "out" / "bisect-04").exists()
+
+
+def test_a_spec_that_is_not_an_object_and_a_design_that_is_not_one_are_named():
+    """The spec's refusals name their field and say what is expected, word for word."""
+    with pytest.raises(InputError) as e:
+        ops.parse_spec([1, 2])
+    assert (e.value.field, e.value.reason) == (
+        "spec", "must be an object with design, criterion, climate, headings_deg, speeds_mps")
+    with pytest.raises(InputError) as e:
+        ops.parse_spec({"design": 3, "criterion": "p95_pointing_error_deg <= 0.2",
+                        "climate": "iacs-north-atlantic", "headings_deg": [0], "speeds_mps": [5]})
+    assert (e.value.field, e.value.reason) == ("design", "must be an object (a /simulate request)")
+    with pytest.raises(InputError) as e:
+        ops._number("hs_tolerance_m", float("nan"), 0.0, 30.0, lo_open=True)
+    assert (e.value.field, e.value.reason) == ("hs_tolerance_m", "must be a finite number, got nan")

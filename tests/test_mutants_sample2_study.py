@@ -271,3 +271,19 @@ def test_the_overlay_draws_runs_as_lines_and_summaries_as_joined_points():
         assert ax.get_title() == "Pointing-error exceedance: run vs saved"
     finally:
         plt.close(fig)
+
+
+def test_a_run_title_names_the_scenario_the_vessel_and_the_platform():
+    """``scenario S, vessel V, platform P``: the irregular sea's vessel, a custom run
+    without a scenario, and a staged platform."""
+    answer = {"scenario": "frigate-ss5",
+              "parameters": {"motion": {"kind": "irregular", "vessel": "frigate"}, "servo": {}}}
+    assert report.run_title(answer) == "scenario frigate-ss5, vessel frigate, platform as given"
+    assert report.run_title({"parameters": {}}) == "scenario custom, vessel harmonic motion, platform ideal"
+
+
+def test_an_ensemble_without_per_seed_values_has_none_for_a_figure():
+    """A summary whose ensemble has no per-seed table gives no per-seed values (None), not
+    an error."""
+    d = cmp.Design(name="a", summary={"ensemble": {"seeds": [1, 2]}}, version="x", inputs={})
+    assert cmp._per_seed(d, "p95_pointing_error_deg") is None
