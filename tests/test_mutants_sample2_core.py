@@ -331,3 +331,18 @@ def test_a_cell_at_the_longest_period_is_a_cell_and_an_unknown_spectrum_is_named
     with pytest.raises(InputError) as e:
         climate.tp_from_tz(8.0, "bretschneider")
     assert (e.value.field, e.value.reason) == ("spectrum", "must be pierson-moskowitz or jonswap, got 'bretschneider'")
+
+
+def test_a_hull_form_without_block_or_midship_fullness_or_with_keels_too_long_is_refused():
+    """The form coefficients are in (0, 1]: 0 is refused naming the coefficient; bilge keels
+    longer than the ship are refused naming both lengths."""
+    base = dict(length=142.0, beam=19.06, draught=6.15, block_coefficient=0.5,
+                midship_coefficient=0.8, og=0.0)
+    for name in ("block_coefficient", "midship_coefficient"):
+        with pytest.raises(InputError) as e:
+            roll_damping.HullForm(**{**base, name: 0.0})
+        assert (e.value.field, e.value.reason) == (f"hull.{name}", "must be > 0, got 0.0")
+    with pytest.raises(InputError) as e:
+        roll_damping.HullForm(**base, bilge_keel_span=0.6, bilge_keel_length=150.0)
+    assert (e.value.field, e.value.reason) == ("hull.bilge_keel_length",
+                                               "150 m is longer than the ship (142 m)")
