@@ -108,17 +108,23 @@ def test_the_rendered_sea_changes_with_hs(viewer, page):
         return float(np.hypot(gx, gy)[mask].mean())
 
     d15 = departure(pictures[1.5])
+    s0, s15 = spread(flat), spread(pictures[1.5])
 
     def shows_the_high_sea():
-        # a settled page can still hold the last frame before the 6 m mesh arrived over the
-        # websocket: wait for the page to show it (a state), bounded by the timeout
+        # a settled page can still hold a frame from before the 6 m mesh had arrived over the
+        # websocket, or one drawn while it arrived (its departure already large, its ripples
+        # not yet all drawn): wait for the page to show the whole of it (a state: both its
+        # departure and its spread), bounded by the timeout
         pictures[6.0] = screenshot(page, "sea-hs-6")
-        return departure(pictures[6.0]) > 2.0 * d15
+        s6 = spread(pictures[6.0])
+        return departure(pictures[6.0]) > 2.0 * d15 and s6 > s15 > s0 and s6 > 1.1 * s0
 
     wait_until(shows_the_high_sea, timeout=60, what="the 6 m sea drawn on the page")
     d6 = departure(pictures[6.0])
-    s0, s15, s6 = spread(flat), spread(pictures[1.5]), spread(pictures[6.0])
+    s6 = spread(pictures[6.0])
     print("departure", d15, d6, "spread", s0, s15, s6)   # shown if the test fails
-    # (measured: departure 0.52 and 2.4; spread 0.43, 0.44, 0.63, headless swiftshader 800x600)
+    # (measured on the course-keeping frigate's opening scene, headless swiftshader 800x600:
+    # departure 0.49 and 1.7-1.9; spread 0.43, 0.44, 0.49-0.51; the 6 m spread was 0.63 on
+    # the earlier scene, for which a factor 1.2 over the flat sea's was set)
     assert d15 > 0.2 and d6 > 2.0 * d15, (d15, d6)
-    assert s6 > s15 and s6 > 1.2 * s0, (s0, s15, s6)
+    assert s6 > s15 > s0 and s6 > 1.1 * s0, (s0, s15, s6)
