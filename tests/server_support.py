@@ -88,6 +88,19 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
+def child_pids(pid: int) -> set[int]:
+    """The processes whose parent is ``pid`` (read from /proc; those gone meanwhile skipped)."""
+    out = set()
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                if int((entry / "stat").read_text().rsplit(")", 1)[1].split()[1]) == pid:
+                    out.add(int(entry.name))
+            except (OSError, IndexError, ValueError):
+                pass
+    return out
+
+
 @contextlib.contextmanager
 def live_server(env: dict[str, str] | None = None, argv: list[str] | None = None) -> Iterator[str]:
     """A real uvicorn process on 127.0.0.1 and a free port; yields its base URL."""

@@ -19,7 +19,7 @@ from pathlib import Path
 import httpx
 import pytest
 
-from server_support import PAPER_SOLVE, REPO, free_port
+from server_support import PAPER_SOLVE, REPO, child_pids, free_port
 
 pytest.importorskip("distributed")
 
@@ -40,22 +40,10 @@ def _until(predicate, limit_s: float, what: str):
         time.sleep(0.05)
 
 
-def _children(pid: int) -> set[int]:
-    out = set()
-    for entry in Path("/proc").iterdir():
-        if entry.name.isdigit():
-            try:
-                if int((entry / "stat").read_text().rsplit(")", 1)[1].split()[1]) == pid:
-                    out.add(int(entry.name))
-            except (OSError, IndexError, ValueError):
-                pass
-    return out
-
-
 def _descendants(pid: int) -> set[int]:
     out, todo = set(), [pid]
     while todo:
-        kids = _children(todo.pop()) - out
+        kids = child_pids(todo.pop()) - out
         out |= kids
         todo.extend(kids)
     return out

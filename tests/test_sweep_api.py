@@ -33,7 +33,7 @@ from server.wire import sweeps as sweeps_module
 from server.wire.sweeps import sweep
 from tacan_core.study import sweep as engine
 
-from server_support import REPO, free_port
+from server_support import REPO, child_pids, free_port
 
 distributed = pytest.importorskip("distributed")
 
@@ -299,18 +299,6 @@ def _cpu_ticks(pid: int) -> int:
     return int(fields[11]) + int(fields[12])
 
 
-def _children(pid: int) -> list[int]:
-    out = []
-    for entry in Path("/proc").iterdir():
-        if entry.name.isdigit():
-            try:
-                if int((entry / "stat").read_text().rsplit(")", 1)[1].split()[1]) == pid:
-                    out.append(int(entry.name))
-            except (OSError, IndexError, ValueError):
-                pass
-    return out
-
-
 def test_delete_over_http_stops_the_runs_within_a_second(tmp_path):
     """Behind a real uvicorn (the server's own cluster of 2 workers, warmed by a first
     sweep): the worker processes computing the runs of a sweep are gone within 1 s of
@@ -321,7 +309,7 @@ def test_delete_over_http_stops_the_runs_within_a_second(tmp_path):
     env = {"TACAN_API_TOKEN": TOKEN, "TACAN_SWEEP_DIR": str(tmp_path), "TACAN_SWEEP_WORKERS": "2"}
     with live_server(env) as url, httpx.Client(base_url=url, timeout=120) as c:
         port = url.rsplit(":", 1)[1].encode()
-        server = next(p for p in _children(os.getpid()) if port in Path(f"/proc/{p}/cmdline").read_bytes())
+        server = next(p for p in child_pids(os.getpid()) if port in Path(f"/proc/{p}/cmdline").read_bytes())
         first = c.post("/sweeps", headers=AUTH, json=SPEC).json()["id"]
         _wait(c.get, first, lambda s: s["status"] == "done", "the first sweep did not finish")
         sid = c.post("/sweeps", headers=AUTH, json=LONG).json()["id"]
@@ -330,7 +318,7 @@ def test_delete_over_http_stops_the_runs_within_a_second(tmp_path):
         deadline = time.monotonic() + 120
         while not busy:                            # the processes computing runs: their CPU grows
             assert time.monotonic() < deadline, "no worker process computed"
-            before = {p: _cpu_ticks(p) for p in _children(server)}
+            before = {p: _cpu_ticks(p) for p in child_pids(server)}
             time.sleep(0.3)
             busy = [p for p, t in before.items() if _cpu_ticks(p) - t >= 2]
         sent = time.monotonic()
