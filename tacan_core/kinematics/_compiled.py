@@ -162,9 +162,16 @@ def compile_or_explain(kernel, signature, digest: str, what: str) -> str | None:
     try:
         kernel.compile(signature)
     except UnsupportedBytecodeError as exc:
-        reason = str(exc).splitlines()[0]
-        warnings.warn(f"tacan_core: the {what} kernel cannot be compiled ({reason}); using "
-                      "numpy arrays instead", RuntimeWarning, stacklevel=3)
-        return reason
+        return explain_unavailable(exc, what, stacklevel=3)
     kernel.disable_compile()
     return None
+
+
+def explain_unavailable(exc: UnsupportedBytecodeError, what: str, stacklevel: int) -> str:
+    """The reason numba gave for not compiling the ``what`` kernel (its first line), after
+    one ``RuntimeWarning`` that the numpy path is used instead; ``stacklevel`` counts from
+    the caller of this function, as ``warnings.warn``'s does."""
+    reason = str(exc).splitlines()[0]
+    warnings.warn(f"tacan_core: the {what} kernel cannot be compiled ({reason}); using "
+                  "numpy arrays instead", RuntimeWarning, stacklevel=stacklevel + 1)
+    return reason

@@ -23,7 +23,6 @@ from __future__ import annotations
 import inspect
 import math
 import threading
-import warnings
 
 import numpy as np
 from numba import njit
@@ -419,10 +418,8 @@ def view_run(*args) -> bool:
                 try:
                     _view_run(*args)
                 except UnsupportedBytecodeError as exc:
-                    view_unavailable = str(exc).splitlines()[0]
-                    warnings.warn("tacan_core: the aircraft-view kernel cannot be compiled "
-                                  f"({view_unavailable}); using numpy arrays instead",
-                                  RuntimeWarning, stacklevel=2)
+                    view_unavailable = _compiled.explain_unavailable(exc, "aircraft-view",
+                                                                     stacklevel=2)
                     return False
                 _view_ready = True
                 return True
