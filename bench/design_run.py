@@ -80,7 +80,13 @@ def design_run(sc=SC, duration=DURATION_S, rate=RATE_HZ, sensor=HEAVY.sensor, se
 def ratios(repeat: int) -> dict[str, float]:
     t = core.sample_times(DURATION_S, RATE_HZ)
     ship, target = scene(SC.track, SC.motion, SC.target, t)
+    # The evaluation samples the design run steps its servo and realisation at (m per
+    # output sample: docs/servo.md "Rates"): solve of as many samples is the per-sample
+    # baseline at the rate the model is evaluated at.
+    m = core.evaluation_plan(RATE_HZ, HEAVY.sensor, HEAVY.servo).oversampling
+    ship_e, target_e = scene(SC.track, SC.motion, SC.target, np.arange(t.size * m) / (RATE_HZ * m))
     fns = {"solve": lambda: solve(SC.mast, ship, target),
+           "solve_eval": lambda: solve(SC.mast, ship_e, target_e),
            "design": design_run,
            "ideal": lambda: design_run(sensor=None, servo=None, inhibit=None),
            "full_sea": full_rate_sea_design_run}
@@ -92,7 +98,9 @@ def ratios(repeat: int) -> dict[str, float]:
             times[k].append(best(fn, 1))
     b = {k: min(v) for k, v in times.items()}
     return {"solve_s": b["solve"], "design_s": b["design"], "ideal_s": b["ideal"],
-            "design_full_sea_s": b["full_sea"],
+            "design_full_sea_s": b["full_sea"], "evaluation_samples": t.size * m,
+            "solve_evaluation_samples_s": b["solve_eval"],
+            "design_over_solve_evaluation_samples": b["design"] / b["solve_eval"],
             "design_over_solve": b["design"] / b["solve"], "ideal_over_solve": b["ideal"] / b["solve"],
             "design_full_sea_over_solve": b["full_sea"] / b["solve"]}
 
@@ -203,6 +211,9 @@ def main(argv=None) -> int:
     print(f"  ideal run                   {r['ideal_s'] * 1e3:7.1f} ms  = {r['ideal_over_solve']:.2f}x solve (goal <= 2)")
     print(f"  design run, sea at every evaluation sample "
           f"{r['design_full_sea_s'] * 1e3:7.1f} ms  = {r['design_full_sea_over_solve']:.2f}x solve")
+    print(f"  solve of the design run's {r['evaluation_samples']:,} evaluation samples "
+          f"{r['solve_evaluation_samples_s'] * 1e3:7.1f} ms: the design run is "
+          f"{r['design_over_solve_evaluation_samples']:.2f}x it")
     if not args.quick:
         fig["stages"] = stages(args.repeat)
         print(f"\nstages alone, best of {args.repeat} ({load()})")
