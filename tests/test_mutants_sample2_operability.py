@@ -1,8 +1,9 @@
 """tacan_core.study.operability where its second mutation sample found the tests short: the
 words of two refusals, a spec file read as UTF-8 with its CSV climate beside it, a check's
-refusal of the whole design named ``design``, and a study on an in-process dask cluster
-with a run whose pass/fail threshold is known, so that the limits, the step count, the
-phases' run counts, the cell table and the operability have closed forms."""
+refusal of the whole design named ``design``, a JONSWAP study's gamma in its seas, and a
+study on an in-process dask cluster with a run whose pass/fail threshold is known, so that
+the limits, the step count, the phases' run counts, the cell table and the operability
+have closed forms."""
 
 from __future__ import annotations
 
@@ -90,6 +91,19 @@ def test_the_operability_of_hand_made_cells():
     assert got["5"]["per_seed"] == pytest.approx([0.125 + 0.225, 0.125 + 0.375], abs=1e-15)
     assert got["5"]["operability"] == pytest.approx((0.35 + 0.5) / 2, abs=1e-15)
     assert got["9"]["per_seed"] == [0.125, 0.0] and got["9"]["speed_mps"] == 9.0
+
+
+def test_a_jonswap_studys_seas_carry_its_peak_enhancement():
+    """A JONSWAP study's gamma is the spec's (3.3 when not given), in the spec's canonical
+    form and in the sea it gives a run (``sea``, which the cell and bisection sweeps use),
+    whose Tp is Tz over DNV-RP-C205's Tz/Tp at that gamma."""
+    spec = _spec([1.5, 7.5], spectrum="jonswap", gamma=2.0)
+    tz_over_tp = 0.6673 + 0.05037 * 2.0 - 0.006230 * 4.0 + 0.0003341 * 8.0    # the fit at gamma = 2, written out
+    assert spec.gamma == 2.0 and spec.as_dict()["gamma"] == 2.0
+    assert spec.sea(3.0, 6.5) == {"hs_m": 3.0, "tz_s": 6.5, "tp_s": pytest.approx(6.5 / tz_over_tp, rel=1e-12),
+                                  "spectrum": "jonswap", "gamma": 2.0}
+    default = _spec([1.5, 7.5], spectrum="jonswap")
+    assert default.gamma == 3.3 and default.sea(3.0, 6.5)["gamma"] == 3.3
 
 
 # ------------------------------------------------------------------ a study in process
