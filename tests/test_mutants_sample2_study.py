@@ -1,13 +1,15 @@
 """What the second mutation sample of server.study.compare and server.study.report found
-untested: the report's figures (what each draws, its legend, limit lines and layout), the
-machine summary's warnings, the operability report's tables and output directory, the
-designs a saved report or answer gives, the unit refusal's words, the table's alignment
-and the comparison overlay's styles and labels. Every figure is inspected as a matplotlib
-Figure (its lines, labels and sizes), not as pixels."""
+untested: the report's figures (what each draws, its legend, limit lines, layout and title
+size), the machine summary's warnings, the exceedance table, the operability report's
+title, tables and output directory, the designs a saved report or answer gives (its
+samples as floats), the unit refusal's words, the table's alignment and the comparison
+overlay's styles and labels. Every figure is inspected as a matplotlib Figure (its lines,
+labels and sizes), not as pixels."""
 
 from __future__ import annotations
 
 import csv
+import html
 import io
 import json
 import re
@@ -106,6 +108,49 @@ def test_the_gimbal_figure_shares_one_time_axis_and_draws_finite_difference_rate
         assert axes[2 * row + 1].get_ylabel() == f"d{axis}/dt [deg/s]"
 
 
+def test_the_pointing_error_figure_draws_the_error_over_time_and_horizontal_red_limit_lines(drawn):
+    answer, figs = drawn
+    fig = figs["pointing-error"]
+    assert tuple(fig.get_size_inches()) == (9.0, 3.2)
+    ax = fig.axes[0]
+    error, *limits = ax.get_lines()
+    np.testing.assert_array_equal(error.get_xdata(), answer["columns"]["t_s"])
+    np.testing.assert_array_equal(error.get_ydata(), answer["columns"]["pointing_error_deg"])
+    # the criterion and the inhibit's two levels, horizontal, red, each in its own style
+    assert [tuple(ln.get_ydata()) for ln in limits] == [(0.3, 0.3), (0.5, 0.5), (0.2, 0.2)]
+    assert [ln.get_linestyle() for ln in limits] == ["--", ":", "-."]
+    from matplotlib.colors import to_rgba
+    assert all(to_rgba(ln.get_color()) == RED for ln in limits)
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == [
+        "pointing error", "criterion 0.3 deg", "inhibit: off above 0.5 deg", "inhibit: on below 0.2 deg"]
+    assert ax.get_xlabel() == "t [s]" and ax.get_ylabel() == "pointing error [deg]"
+    assert ax.get_title() == "Pointing error: a run"
+
+
+def test_the_titles_naming_a_run_or_designs_are_set_below_the_axis_labels_size(drawn):
+    """A title names the run (or every design compared), so it is set at 9 pt, a point
+    below the axis labels (matplotlib's default, 10 pt), for it to fit the figure."""
+    import matplotlib as mpl
+    import matplotlib.pyplot as plt
+    from matplotlib.font_manager import FontProperties
+
+    label_pt = FontProperties(size=mpl.rcParams["axes.labelsize"]).get_size_in_points()
+    assert label_pt == 10.0
+    _, figs = drawn
+    for name in ("pointing-error", "exceedance"):
+        ax = figs[name].axes[0]
+        assert ax.title.get_fontsize() == 9 and ax.xaxis.label.get_fontsize() == label_pt
+    assert figs["gimbal"]._suptitle.get_fontsize() == 9
+    run = cmp.Design("run", {}, {}, error_deg=np.random.default_rng(1).rayleigh(0.1, 50))
+    saved = cmp.Design("saved", {"exceedance": [{"error_deg": 0.2, "probability": 0.1}]}, {})
+    fig = cmp.exceedance_figure([run, saved])
+    try:
+        ax = fig.axes[0]
+        assert ax.title.get_fontsize() == 9 and ax.xaxis.label.get_fontsize() == label_pt
+    finally:
+        plt.close(fig)
+
+
 # -- the report's page ------------------------------------------------------------------
 
 class _Tables(HTMLParser):
@@ -158,6 +203,20 @@ def test_the_machine_summary_carries_the_answers_warnings(monkeypatch):
     assert json.loads(page.script)["warnings"] == []
 
 
+def test_the_summary_exceedance_is_tabled_as_given(monkeypatch):
+    """The summary's exceedance points, one row each in the table ``exceedance``: the
+    probability named, the level x as its value."""
+    monkeypatch.setattr(report, "_png", lambda fig: "data:image/png;base64,")
+    answer = _answer()
+    page = _Tables()
+    page.feed(report.render_report(answer))
+    # _answer's summary: P(error > 0.25 deg) = 0.1, P(error > 0.35 deg) = 0.01
+    assert page.tables["exceedance"] == [
+        (None, ["probability", "x [deg]"]),
+        ("P(error > x) = 0.1", ["P(error > x) = 0.1", "0.25"]),
+        ("P(error > x) = 0.01", ["P(error > x) = 0.01", "0.35"])]
+
+
 def _operability_dir(tmp_path, limits_csv: bytes):
     result = {"operability": 0.8125, "by_speed": {"5.0": {"operability": 0.75}},
               "climate": "iacs-north-atlantic", "criterion": "p95_pointing_error_deg <= 0.2",
@@ -197,6 +256,26 @@ def test_an_operability_report_makes_its_output_directories(tmp_path):
     assert out.read_text(encoding="utf-8").startswith("<!DOCTYPE html>")
 
 
+def test_the_operability_report_names_its_climate_and_criterion_and_heads_its_table(tmp_path):
+    """The page's title and its first line say which climate and criterion the study had
+    (``a climate`` when the result does not name it); the results table is headed
+    figure, value."""
+    result = _operability_dir(tmp_path, b"heading_deg\r\n0\r\n")
+    text = report.render_operability_report(tmp_path)
+    what = f"operability over {result['climate']}: {result['criterion']}"
+    assert what == "operability over iacs-north-atlantic: p95_pointing_error_deg <= 0.2"
+    assert [html.unescape(s) for s in re.findall(r"<p id='what'>(.*?)</p>", text)] == [what]
+    assert [html.unescape(s) for s in re.findall(r"<title>(.*?)</title>", text)] == [f"tacan report: {what}"]
+    page = _Tables()
+    page.feed(text)
+    assert page.tables["summary"][0] == (None, ["figure", "value"])
+    del result["climate"]
+    (tmp_path / "operability.json").write_text(json.dumps(result))
+    text = report.render_operability_report(tmp_path)
+    assert re.findall(r"<p id='what'>(.*?)</p>", text) == [
+        "operability over a climate: p95_pointing_error_deg &lt;= 0.2"]
+
+
 # -- the designs ------------------------------------------------------------------------
 
 def _save(tmp_path, name, data):
@@ -218,6 +297,16 @@ def test_a_saved_answer_is_a_design_with_its_parameters_and_no_version(tmp_path)
     parameters = {"duration_s": 60.0, "rate_hz": 10.0}
     d = cmp.load_design(_save(tmp_path, "ans", {"parameters": parameters, "summary": {"availability": 1.0}}))
     assert (d.name, d.inputs, d.version, d.error_deg) == ("ans", parameters, None, None)
+
+
+def test_a_saved_answers_samples_are_floats_with_null_as_nan(tmp_path):
+    """JSON writes whole numbers without a point and has no NaN (null): a saved answer's
+    pointing-error samples are float samples all the same, null read as NaN."""
+    answer = {"parameters": {"duration_s": 0.3}, "summary": {"availability": 1.0},
+              "columns": {"t_s": [0.0, 0.1, 0.2], "pointing_error_deg": [0, 0.25, None]}}
+    d = cmp.load_design(_save(tmp_path, "ans", answer))
+    assert d.error_deg.dtype == np.float64
+    np.testing.assert_array_equal(d.error_deg, [0.0, 0.25, np.nan])
 
 
 def test_a_design_run_here_is_of_this_version(tmp_path):
