@@ -346,3 +346,152 @@ def test_a_hull_form_without_block_or_midship_fullness_or_with_keels_too_long_is
         roll_damping.HullForm(**base, bilge_keel_span=0.6, bilge_keel_length=150.0)
     assert (e.value.field, e.value.reason) == ("hull.bilge_keel_length",
                                                "150 m is longer than the ship (142 m)")
+
+
+def test_a_station_whose_waterline_carries_rounding_noise_makes_one_station_of_the_lid():
+    """The lid's stations are the hull's waterline stations, a station's vertices within
+    1e-9 m of each other counted as one (the noise a mesh from another tool carries): the
+    square-sterned box of 40 m by 10 m with a stem 10 m ahead, its transom's centre
+    3e-10 m off its station, gets a lid of 3 strips x 3 panels covering the half waterplane
+    5 m x 40 m + 5 m x 10 m / 2 = 225 m², and no sliver strip between the two x."""
+    x, yz = _box_sections(5.0)
+    verts, faces = hull.sections_mesh(x, yz, 4.0)
+    on_waterline = np.abs(verts[:, 2]) < 1e-9
+    centre = np.flatnonzero(on_waterline & (verts[:, 1] == 0.0) & (np.abs(verts[:, 0]) < 1e-9))
+    assert centre.size == 1                     # the premise: the transom's centre at the aft station
+    noisy = verts.copy()
+    noisy[centre, 0] += 3e-10
+    lid_v, lid_f = hull._lid_half(noisy)
+    stations = np.unique(lid_v[:, 0])
+    assert stations == pytest.approx([0.0, 20.0, 40.0, 50.0], abs=1e-9)
+    assert len(lid_f) == 3 * 3
+    areas = _areas(lid_v, lid_f)
+    assert areas.sum() == pytest.approx(5.0 * 40.0 + 0.5 * 5.0 * 10.0, rel=1e-12)
+    assert areas.min() > 1.0
+
+
+def _toy_roll(response):
+    """A vessel of the kind ``linearise_for_sea`` takes (a dataclass with a roll amplitude and
+    an RAO), whose roll RAO is ``response(φ_a)`` at every frequency and heading; it keeps
+    the amplitudes it was asked about and, as HullVessel does, refuses a negative one."""
+
+    @dataclasses.dataclass(frozen=True)
+    class Toy:
+        roll_amplitude: float
+        asked: list = dataclasses.field(default_factory=list)
+
+        def __post_init__(self):
+            if self.roll_amplitude < 0:
+                raise InputError("vessel.roll_amplitude", f"must be >= 0, got {self.roll_amplitude:g}")
+
+        def rao(self, omega, wave_heading, speed=0.0):
+            self.asked.append(self.roll_amplitude)
+            out = np.zeros((6,) + np.broadcast(omega, wave_heading).shape, complex)
+            out[3] = response(self.roll_amplitude)
+            return out
+
+    return Toy
+
+
+def _unit_gain_frequency(spectrum):
+    """The ω_n at which the equivalent amplitude 1.880 σ_φ̇ / ω_n of a roll RAO of 1 is 1:
+    σ_φ̇² = ∫ ω² S dω at zero speed in a long-crested sea, on the documented grid (801
+    frequencies over 99.99 % of the energy), so that g(φ) is the toy's response(φ)."""
+    omega = np.linspace(*spectrum.band(1e-4), 801)
+    return roll_damping.LINEARISATION * math.sqrt(np.trapezoid(omega ** 2 * spectrum(omega), omega))
+
+
+def _rising(amplitude):
+    """A roll response that grows with the amplitude, 0.1 + 1.5 φ − φ² (fixed point
+    (1/2 + √0.65) / 2 of g = this), for which a secant step can leave φ > 0."""
+    return 0.1 + 1.5 * amplitude - amplitude * amplitude
+
+
+def test_a_secant_step_below_zero_falls_back_to_the_relaxed_step():
+    """g(φ) = 0.1 + 1.5 φ − φ² from φ = 0.05: the plain step gives 0.1725; the secant of
+    r(φ) = g(φ) − φ through (0.05, 0.1225) and (0.1725, 0.1565) crosses zero at −0.39, so the next
+    amplitude is the relaxed (0.1725 + g(0.1725)) / 2 = 0.2507, and the iteration ends at
+    the fixed point (1/2 + √0.65) / 2 of g (within the tolerance 1e-4)."""
+    spec = waves.sea_state(5)
+    law = _rising
+    toy = _toy_roll(law)(0.05)
+    got = roll_damping.linearise_for_sea(toy, spec, math.pi / 2, 0.0, None, _unit_gain_frequency(spec))
+    a0, a1 = 0.05, law(0.05)
+    r0, r1 = a1 - a0, law(a1) - a1
+    assert a1 - r1 * (a1 - a0) / (r1 - r0) < 0  # the premise: the secant step leaves φ > 0
+    assert toy.asked[:3] == pytest.approx([a0, a1, 0.5 * (a1 + law(a1))], rel=1e-12)
+    assert got.roll_amplitude == pytest.approx((0.5 + math.sqrt(0.65)) / 2, rel=1e-4)
+
+
+def test_a_start_whose_residual_is_exactly_the_tolerance_is_accepted():
+    """The documented stop |g(φ) − φ| <= tol g(φ) holds with equality: from φ = 0.6 of
+    g(φ) = 0.1 + 1.5 φ − φ² (about 0.64), a tol for which tol·g(0.6) is |g(0.6) − 0.6|
+    exactly (searched among the floats next to the quotient) returns g(0.6), the first
+    evaluation, not a later iterate (g(g(0.6)) is 0.6504)."""
+    spec = waves.sea_state(5)
+    law = _rising
+    wn = _unit_gain_frequency(spec)
+    toy = _toy_roll(law)
+    g0 = roll_damping.linearise_for_sea(toy(0.6), spec, math.pi / 2, 0.0, None, wn, tol=1.0).roll_amplitude
+    assert g0 == pytest.approx(0.64, rel=1e-12)
+    d = abs(g0 - 0.6)
+    near = [d / g0]
+    for toward in (0.0, 1.0):
+        t = d / g0
+        for _ in range(4):
+            t = float(np.nextafter(t, toward))
+            near.append(t)
+    exact = [t for t in near if t * g0 == d]
+    assert exact                                # the premise: the boundary is representable
+    got = roll_damping.linearise_for_sea(toy(0.6), spec, math.pi / 2, 0.0, None, wn, tol=exact[0])
+    assert got.roll_amplitude == g0
+
+
+@pytest.fixture(scope="module")
+def oblique_case():
+    """A coarse DTMB 5415 (4 stations x 3 points: 20 panels) in fresh water (ρ = 1000
+    kg/m³) at 2 frequencies, for waves running 45° to port and 45° to starboard of +x
+    (Capytaine's directions ±π/4), computed with Capytaine."""
+    cpt = pytest.importorskip("capytaine", reason="the 'hull' extra (capytaine) is not installed")
+    cpt.set_logging("ERROR")
+    x, yz = hull.read_sections(ROOT / "tacan_core" / "sea" / "data" / "dtmb5415_sections.csv")
+    verts, faces = hull.sections_mesh(x, yz, 6.15, stations=4, points=3)
+    return hull.compute_capytaine(verts, faces, omega=[0.4, 0.8], wave_directions=[math.pi / 4, -math.pi / 4],
+                                  center_of_mass=(70.0, 0.0, 1.4), gyradii=(7.6, 35.5, 35.5), rho=1000.0)
+
+
+def test_headings_on_one_side_are_mirrored_with_sway_roll_and_yaw_negated(oblique_case):
+    """Capytaine's direction π/4 alone is mirrored to the other side: the excitation read at
+    the project's 45° (Capytaine's −π/4, not solved) is the one Capytaine solved at −π/4,
+    all six forces (the hull is symmetric; the solutions agree to 1e-5)."""
+    ds = oblique_case
+    both = hull.from_capytaine_axes(ds)
+    one = hull.from_capytaine_axes(ds.sel(wave_direction=[math.pi / 4]))
+    np.testing.assert_allclose(np.degrees(one["headings"]), [45.0, 315.0])
+    np.testing.assert_allclose(np.degrees(both["headings"]), [45.0, 315.0])
+    scale = np.abs(both["excitation"]).max(axis=(1, 2))[:, None, None]
+    np.testing.assert_allclose(one["excitation"] / scale, both["excitation"] / scale, atol=1e-5)
+    # the premise: sway, roll and yaw are excited (the mirror's signs are seen)
+    assert np.all(np.abs(both["excitation"][[1, 3, 5], :, 0]) > 0.01 * scale[[1, 3, 5], :, 0])
+
+
+def test_a_capytaine_dataset_gives_its_date_hull_and_density_to_the_provenance(oblique_case):
+    """The provenance of a vessel read from a dataset: ``date`` is its
+    ``creation_of_dataset`` attribute ("unknown" without one), ``hull`` its ``hull``
+    attribute, ``rho`` its rho coordinate, and the viscous roll damping is that of the
+    hull form in water of that density."""
+    ds = oblique_case.assign_attrs(hull="DTMB 5415, coarse")
+    particulars = dict(length_m=142.0, beam_m=19.06, draught_m=6.15, block_coefficient=0.507,
+                       midship_coefficient=0.815, og_m=-1.4)
+    v = hull.vessel_from_capytaine(ds, particulars=particulars)
+    assert v.provenance["date"] == str(ds.attrs["creation_of_dataset"])
+    assert v.provenance["hull"] == "DTMB 5415, coarse"
+    assert v.provenance["rho"] == float(ds.coords["rho"].values.reshape(-1)[0]) == 1000.0
+    form = roll_damping.HullForm(142.0, 19.06, 6.15, 0.507, 0.815, -1.4, density=1000.0)
+    want = roll_damping.components(form, v.roll_natural_frequency, v.roll_amplitude, 0.0)
+    got = v.roll_damping_parts()
+    assert got.pop("extra") == 0.0
+    assert got == pytest.approx(want, rel=1e-12)
+    undated = ds.copy()
+    undated.attrs = {k: a for k, a in ds.attrs.items() if k != "creation_of_dataset"}
+    assert hull.vessel_from_capytaine(undated).provenance["date"] == "unknown"
