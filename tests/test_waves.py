@@ -744,3 +744,55 @@ def test_kept_factors_give_the_sum_recomputed_and_large_ones_are_not_kept():
     harmonic_sum(np.ones((1, 3000), complex), omega, np.arange(300_000) / 50.0)
     assert waves._within_block_kept.cache_info().currsize == before
 
+
+
+def _blas_threads() -> set[int]:
+    import threadpoolctl
+
+    return {lib["num_threads"] for lib in threadpoolctl.threadpool_info() if lib["user_api"] == "blas"}
+
+
+def test_single_threaded_blas_holds_one_thread_while_any_thread_is_inside_and_restores_after():
+    """OpenBLAS has one thread count per process: when two threads overlap in the context
+    (a server's requests; the viewer's loop and its series), the first one leaving must not
+    give the second, still inside, the old count back, nor leave the count at one after both
+    have left. The interleaving is forced with events (states, no timing)."""
+    import threading
+
+    import threadpoolctl
+
+    if not _blas_threads():
+        pytest.skip("no BLAS library that threadpoolctl can control")
+    with threadpoolctl.threadpool_limits(limits=2, user_api="blas"):
+        assert _blas_threads() == {2}
+        a_inside, b_inside, a_left = threading.Event(), threading.Event(), threading.Event()
+        seen: dict[str, set[int]] = {}
+
+        def a():
+            with waves.single_threaded_blas():
+                a_inside.set()
+                assert b_inside.wait(30)
+                seen["a"] = _blas_threads()
+            a_left.set()
+
+        def b():
+            assert a_inside.wait(30)
+            with waves.single_threaded_blas():
+                b_inside.set()
+                assert a_left.wait(30)
+                seen["b after a left"] = _blas_threads()
+                x = harmonic_sum(np.ones((1, 3), complex), np.array([0.3, 0.5, 0.9]), np.arange(4096) * 0.02)
+                seen["b after a product"] = _blas_threads()
+            seen["x"] = x
+
+        threads = [threading.Thread(target=f) for f in (a, b)]
+        for th in threads:
+            th.start()
+        for th in threads:
+            th.join(60)
+        assert not any(th.is_alive() for th in threads)
+        assert seen["a"] == seen["b after a left"] == seen["b after a product"] == {1}
+        assert _blas_threads() == {2}            # the count found before, once both have left
+        # and the product inside equals the direct sum of its three cosines
+        t = np.arange(4096) * 0.02
+        np.testing.assert_allclose(seen["x"][0], sum(np.cos(w * t) for w in (0.3, 0.5, 0.9)), atol=1e-12)

@@ -30,6 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 import tacan_core as core
 from tacan_core.kinematics.geometry import check_scalar
+from tacan_core.sea.waves import single_threaded_blas
 
 from .geo import rest_height
 from .transforms import ScenePoses, scene_poses
@@ -231,8 +232,12 @@ def compute_series(config: Config) -> Series:
     start = time.perf_counter()
     # One evaluation sample per displayed sample: the viewer's budget is its displayed
     # samples, so its statistics are those of the display rate (/simulate's converge).
-    result = dataclasses.replace(config, rate=rate).run(max_samples=MAX_SERIES_SAMPLES + 1,
-                                                        oversampling=1)
+    # The whole computation on one BLAS thread, as the animation loop's frames: the thread
+    # count is the process's, so holding it here keeps the loop's frames from changing it
+    # under this thread's products (tacan_core.sea.waves.single_threaded_blas).
+    with single_threaded_blas():
+        result = dataclasses.replace(config, rate=rate).run(max_samples=MAX_SERIES_SAMPLES + 1,
+                                                            oversampling=1)
     below = below_surface(config, result.t, result.solution.true_platform_centre)
     return Series(config, rate, result, time.perf_counter() - start, below_surface=below)
 

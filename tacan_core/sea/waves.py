@@ -27,9 +27,11 @@ here, which must match the track's; deep water (k = ω²/g); linear waves and re
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import functools
 import math
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -135,14 +137,56 @@ def _blas() -> "threadpoolctl.ThreadpoolController":  # noqa: F821
     return threadpoolctl.ThreadpoolController()
 
 
+#: Holders of :func:`single_threaded_blas` in this process, and the BLAS libraries with the
+#: thread counts the first holder found.
+_BLAS_LOCK = threading.Lock()
+_blas_holders = 0
+_blas_found: list = []
+
+
+def _set_blas_threads(lib, n: int) -> None:
+    # threadpoolctl >= 3.8 lets only one "controlling" thread change OpenBLAS's count (a
+    # silent no-op in any other thread while that one holds a limit); this context
+    # serialises its holders itself, so it sets the count directly.
+    getattr(lib, "_real_set_num_threads", lib.set_num_threads)(n)
+
+
+@contextlib.contextmanager
 def single_threaded_blas():
-    """A context in which BLAS runs on one thread (threadpoolctl; about 70 µs to enter).
+    """A context in which BLAS runs on one thread (about 8 µs to enter, 1 µs nested).
 
     A multi-threaded matrix product sums in another order than a single-threaded one, and
     the rates' stencil differences amplify that rounding to about 1e-10 relative: the
     same run gave other bits in a sweep's worker (one BLAS thread) than in a server or a
-    user's process. One thread everywhere gives the same bits wherever it runs."""
-    return _blas().limit(limits=1, user_api="blas")
+    user's process. One thread everywhere gives the same bits wherever it runs.
+
+    OpenBLAS has one thread count for the whole process, so the context is shared by the
+    threads that hold it: the first to enter sets one thread, the last to leave restores
+    the count it found, under one lock. Holders that overlap in several threads (a
+    server's requests; the viewer's loop and its series) so never see the count change
+    while they are inside, nor change it under one another's running product. (A
+    threadpoolctl limit per thread did not give that: its limit is process-wide, is not
+    thread-safe, and since threadpoolctl 3.8 is a no-op in any thread but the first.)
+    What it cannot do: a thread that runs BLAS without holding the context gets whatever
+    count is set when it starts a product."""
+    global _blas_holders, _blas_found
+    with _BLAS_LOCK:
+        if _blas_holders == 0:
+            libs = _blas().select(user_api="blas").lib_controllers
+            _blas_found = [(lib, lib.get_num_threads()) for lib in libs]
+            for lib, _ in _blas_found:
+                _set_blas_threads(lib, 1)
+        _blas_holders += 1
+    try:
+        yield
+    finally:
+        with _BLAS_LOCK:
+            _blas_holders -= 1
+            if _blas_holders == 0:
+                for lib, n in _blas_found:
+                    if n is not None:
+                        _set_blas_threads(lib, n)
+                _blas_found = []
 
 
 def harmonic_sum(coeff: np.ndarray, omega: np.ndarray, t) -> np.ndarray:
