@@ -80,6 +80,32 @@ def test_the_rendered_sea_changes_with_hs(viewer, page):
                    viewer.scene.geo_axes):
         handle.visible = False
     pictures, heights = {}, {}
+
+    def figures(mask):
+        """Over ``mask``: each picture's departure from the flat sea's pixels, and the
+        spread of its shading (the mean gradient of its luminance)."""
+        def departure(img):
+            return float(np.abs(img.astype(int) - pictures[0.0].astype(int)).sum(axis=-1)[mask].mean())
+
+        def spread(img):
+            lum = img.astype(float).mean(axis=-1)
+            gy, gx = np.gradient(lum)
+            return float(np.hypot(gx, gy)[mask].mean())
+
+        return {hs: (departure(img), spread(img)) for hs, img in pictures.items()}
+
+    def shown(hs):
+        """Whether the page shows the whole ``hs`` sea against the lower ones, and the figures,
+        over the pixels that are sea in both the flat picture and this one."""
+        mask = _sea_mask(pictures[0.0]) & _sea_mask(pictures[hs])
+        f = figures(mask)
+        (d, s), (_, s0) = f[hs], f[0.0]
+        if hs == 1.5:
+            return d > 0.2 and s > s0, f
+        d15, s15 = f[1.5]
+        return (d15 > 0.2 and d > 2.0 * d15 and s > s15 > s0 and s > 1.1 * s0
+                and mask.sum() > 50_000), f
+
     for hs, how in ((0.0, "home"), (1.5, "type"), (6.0, "type")):
         _set_hs(viewer, page, hs, how)
         with viewer.holding_frame():
@@ -89,42 +115,36 @@ def test_the_rendered_sea_changes_with_hs(viewer, page):
         np.testing.assert_allclose(z, -heights[hs].ravel(), atol=1e-4)   # what the page was sent
         pictures[hs] = settled_screenshot(page, f"sea-hs-{hs:g}", timeout=60)
         heights[hs, "origin"] = origin
+        if hs == 0.0:
+            continue
+        # A settled page can still hold a frame from before the new mesh had arrived over the
+        # websocket, or one drawn while it arrived (its departure already large, its ripples
+        # not yet all drawn): wait for the page to show the whole of this sea (a state: both
+        # its departure and its spread), bounded by the timeout.
+        last = {}
+
+        def shows_this_sea():
+            pictures[hs] = screenshot(page, f"sea-hs-{hs:g}")
+            ok, last["figures"] = shown(hs)
+            return ok
+
+        try:
+            wait_until(shows_this_sea, timeout=60)
+        except TimeoutError:
+            raise AssertionError(f"the {hs:g} m sea not shown on the page within 60 s; the last (departure, "
+                                 f"spread) by Hs: {last.get('figures')}") from None
     # the server: a flat sea at Hs 0; heights proportional to Hs at the same instant and place
     assert np.all(heights[0.0] == 0.0)
     np.testing.assert_array_equal(heights[1.5, "origin"], heights[6.0, "origin"])
     np.testing.assert_allclose(heights[6.0], 4.0 * heights[1.5], atol=1e-6 * np.abs(heights[6.0]).max())
     assert heights[6.0].std() > 1.0
-    # the page: over the sea, the pictures depart from the flat sea's, and more for 6 m
-    flat = pictures[0.0]
-    mask = _sea_mask(flat) & _sea_mask(pictures[6.0])
-    assert mask.sum() > 50_000, mask.sum()
-
-    def departure(img):
-        return float(np.abs(img.astype(int) - flat.astype(int)).sum(axis=-1)[mask].mean())
-
-    def spread(img):
-        lum = img.astype(float).mean(axis=-1)
-        gy, gx = np.gradient(lum)
-        return float(np.hypot(gx, gy)[mask].mean())
-
-    d15 = departure(pictures[1.5])
-    s0, s15 = spread(flat), spread(pictures[1.5])
-
-    def shows_the_high_sea():
-        # a settled page can still hold a frame from before the 6 m mesh had arrived over the
-        # websocket, or one drawn while it arrived (its departure already large, its ripples
-        # not yet all drawn): wait for the page to show the whole of it (a state: both its
-        # departure and its spread), bounded by the timeout
-        pictures[6.0] = screenshot(page, "sea-hs-6")
-        s6 = spread(pictures[6.0])
-        return departure(pictures[6.0]) > 2.0 * d15 and s6 > s15 > s0 and s6 > 1.1 * s0
-
-    wait_until(shows_the_high_sea, timeout=60, what="the 6 m sea drawn on the page")
-    d6 = departure(pictures[6.0])
-    s6 = spread(pictures[6.0])
+    # the page (waited for above, stated here): over the sea, the pictures depart from the
+    # flat sea's, and more for 6 m; their shading spreads more with Hs
+    _, f = shown(6.0)
+    (_, s0), (d15, s15), (d6, s6) = f[0.0], f[1.5], f[6.0]
     print("departure", d15, d6, "spread", s0, s15, s6)   # shown if the test fails
-    # (measured on the course-keeping frigate's opening scene, headless swiftshader 800x600:
-    # departure 0.49 and 1.7-1.9; spread 0.43, 0.44, 0.49-0.51; the 6 m spread was 0.63 on
-    # the earlier scene, for which a factor 1.2 over the flat sea's was set)
+    # (measured on the box frigate's scene, headless swiftshader 800x600: departure 0.49 and
+    # 1.7-1.9; spread 0.43, 0.44, 0.49-0.51; the 6 m spread was 0.63 on an earlier scene, for
+    # which a factor 1.2 over the flat sea's was set)
     assert d15 > 0.2 and d6 > 2.0 * d15, (d15, d6)
     assert s6 > s15 > s0 and s6 > 1.1 * s0, (s0, s15, s6)

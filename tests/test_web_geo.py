@@ -309,11 +309,13 @@ def test_tacan_view_starts_on_a_geodetic_preset():
     port = free_port()
     env = {k: v for k, v in os.environ.items() if k != "TACAN_API_TOKEN"}
     env["PYTHONPATH"] = str(ROOT)
+    env["PYTHONFAULTHANDLER"] = "1"                    # a stack dump on SIGABRT (below)
     proc = subprocess.Popen([sys.executable, "-m", "tacan_cli", "view", "--scenario", "straight-200nmi",
                              "--host", "127.0.0.1", "--viewer-port", str(port)], cwd=ROOT, env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True)
     lines: list[str] = []
-    threading.Thread(target=lambda: lines.extend(proc.stdout), daemon=True).start()
+    reader = threading.Thread(target=lambda: lines.extend(proc.stdout), daemon=True)
+    reader.start()
     try:
         line = wait_until(lambda: next((x for x in lines if x.startswith("tacan viewer:")), None)
                           or (proc.poll() is not None and "exited"), timeout=120, what="the viewer's console line")
@@ -321,7 +323,16 @@ def test_tacan_view_starts_on_a_geodetic_preset():
         assert f"http://127.0.0.1:{port}" in line and "scenario straight-200nmi" in line
         assert httpx.get(f"http://127.0.0.1:{port}/", timeout=10).status_code == 200
         proc.send_signal(signal.SIGINT)                 # Ctrl-C: the viewer stops, exit status 0
-        assert proc.wait(timeout=120) == 0, "".join(lines)   # the same bound as the start (a loaded machine)
+        try:
+            status = proc.wait(timeout=120)             # the same bound as the start (a loaded machine)
+        except subprocess.TimeoutExpired:
+            # still running: SIGABRT makes faulthandler write every thread's stack, so that the
+            # failure says where the viewer hung
+            proc.send_signal(signal.SIGABRT)
+            proc.wait(30)
+            reader.join(10)                             # the output's end: every line read
+            raise AssertionError("the viewer did not stop within 120 s of SIGINT:\n" + "".join(lines))
+        assert status == 0, "".join(lines)
         assert not any("model error" in x or "Traceback" in x for x in lines), "".join(lines)
     finally:
         if proc.poll() is None:
