@@ -276,6 +276,64 @@ def test_the_operability_report_names_its_climate_and_criterion_and_heads_its_ta
         "operability over a climate: p95_pointing_error_deg &lt;= 0.2"]
 
 
+def _headings(text: str) -> list[str]:
+    """The page's second-level headings, as a reader sees them (html.parser)."""
+    class Headings(HTMLParser):
+        def __init__(self):
+            super().__init__()
+            self.inside, self.found = False, []
+
+        def handle_starttag(self, tag, attrs):
+            if tag == "h2":
+                self.inside = True
+                self.found.append("")
+
+        def handle_endtag(self, tag):
+            if tag == "h2":
+                self.inside = False
+
+        def handle_data(self, data):
+            if self.inside:
+                self.found[-1] += data
+
+    h = Headings()
+    h.feed(text)
+    return h.found
+
+
+def test_an_operability_report_without_figures_says_how_to_get_one_and_with_one_embeds_it(tmp_path):
+    """Under the heading Figures: without a PNG in the directory, a sentence saying to draw
+    the limiting-Hs polar into it; with one, the image itself, embedded as base64 data
+    (the report loads nothing from elsewhere)."""
+    import base64
+
+    _operability_dir(tmp_path, b"heading_deg\r\n0\r\n")
+    text = report.render_operability_report(tmp_path)
+    assert _headings(text) == ["Operability", "Limiting Hs", "Figures", "Study (every setting explicit)"]
+    after = text.split("<h2>Figures</h2>", 1)[1]
+    assert after.startswith("<p>No figure in the directory (draw the limiting-Hs polar into it first).</p>")
+    png = b"\x89PNG\r\n\x1a\n" + bytes(range(40))          # any bytes: the report embeds, never decodes
+    (tmp_path / "polar.png").write_bytes(png)
+    text = report.render_operability_report(tmp_path)
+    assert _headings(text)[2] == "Figures"
+    src = re.findall(r"<img id='fig-polar' alt='polar' src='data:image/png;base64,([^']*)'>", text)
+    assert [base64.b64decode(s) for s in src] == [png]
+    assert "No figure in the directory" not in text
+
+
+def test_an_operability_result_that_is_not_json_is_refused_naming_the_file(tmp_path):
+    """The refusal names the file as it is on disk (its path, spelled as given) and the
+    JSON parser's reason."""
+    (tmp_path / "operability.json").write_text("{not json")
+    with pytest.raises(report.ReportError) as err:
+        report.render_operability_report(tmp_path)
+    try:
+        json.loads("{not json")
+    except json.JSONDecodeError as exc:
+        reason = exc.msg
+    assert str(err.value) == f"{tmp_path / 'operability.json'}: not JSON: {reason}"
+
+
 # -- the designs ------------------------------------------------------------------------
 
 def _save(tmp_path, name, data):
