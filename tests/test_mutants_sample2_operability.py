@@ -7,6 +7,7 @@ have closed forms."""
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 
@@ -191,3 +192,27 @@ def test_a_spec_that_is_not_an_object_and_a_design_that_is_not_one_are_named():
     with pytest.raises(InputError) as e:
         ops._number("hs_tolerance_m", float("nan"), 0.0, 30.0, lo_open=True)
     assert (e.value.field, e.value.reason) == ("hs_tolerance_m", "must be a finite number, got nan")
+
+
+def test_a_studys_directory_records_its_spec_as_given_with_the_digest_a_resume_compares(tmp_path):
+    """The spec file a study writes into its directory holds every setting under its own
+    name, as the spec was given (the criterion's text as written, the climate as its
+    table), and the digest of all but the name; a second study with another criterion is
+    refused there."""
+    spec = _spec([1.5, 7.5])
+    out = tmp_path / "study"
+    ops._prepare(out, spec)
+    stored = json.loads((out / ops.SPEC_FILE).read_text(encoding="utf-8"))
+    assert stored["criterion"] == "score <= 1"
+    assert stored["name"] == "threshold" and stored["design"] == {"duration_s": 20.0}   # with the study's duration
+    assert stored["headings_deg"] == [0.0, 90.0] and stored["heading_weights"] == [0.25, 0.75]
+    assert stored["speeds_mps"] == [5.0] and stored["seeds"] == [0, 1]
+    assert stored["duration_s"] == 20 and stored["hs_tolerance_m"] == 1.0 and stored["block_runs"] == 4
+    assert stored["climate"]["hs_m"] == [1.5, 7.5]
+    body = {k: v for k, v in stored.items() if k not in ("name", "digest")}
+    assert stored["digest"] == hashlib.sha256(json.dumps(body, sort_keys=True).encode()).hexdigest()
+    ops._prepare(out, spec)                                   # the same study: resumed there
+    other = _spec([1.5, 7.5], criterion="score <= 2")
+    with pytest.raises(InputError) as e:
+        ops._prepare(out, other)
+    assert e.value.field == "out" and "holds another operability study" in e.value.reason
