@@ -269,10 +269,13 @@ def test_lift_is_the_ittc_expanded_form():
         want = (0.15 / 2 * 1025.0 * u * h.length * h.draught ** 3 * (2 * math.pi * h.draught / h.length)
                 * (1 - 2.8 * ogd + 0.7 / 0.15 * ogd ** 2))
         assert roll_damping.lift_damping(h, u) == pytest.approx(want, rel=1e-12, abs=1e-9)
-    fuller = dataclasses.replace(h, midship_coefficient=0.98)
-    k_n = 2 * math.pi * h.draught / h.length + 0.3 * (4.1 * h.beam / h.length - 0.045)
-    assert roll_damping.lift_damping(fuller, 5.0) / roll_damping.lift_damping(h, 5.0) == pytest.approx(
-        k_n / (2 * math.pi * h.draught / h.length), rel=1e-12)
+    # fuller midship sections: k_N = 2π d/L + κ (4.1 B/L − 0.045), κ = 0 up to C_M 0.92,
+    # 0.1 up to 0.97 and 0.3 above (Ikeda's lift; the ITTC procedure's table)
+    for cm, kappa in ((0.92, 0.0), (0.93, 0.1), (0.95, 0.1), (0.97, 0.1), (0.971, 0.3), (0.98, 0.3)):
+        fuller = dataclasses.replace(h, midship_coefficient=cm)
+        k_n = 2 * math.pi * h.draught / h.length + kappa * (4.1 * h.beam / h.length - 0.045)
+        assert roll_damping.lift_damping(fuller, 5.0) / roll_damping.lift_damping(h, 5.0) == pytest.approx(
+            k_n / (2 * math.pi * h.draught / h.length), rel=1e-12), cm
 
 
 def test_eddy_and_bilge_keel_parts_grow_with_amplitude_and_eddy_fades_with_speed():
