@@ -487,6 +487,15 @@ def test_headings_on_the_other_side_only_are_mirrored_too():
     np.testing.assert_allclose(got["excitation"][:, :, 2], ref["excitation"][:, :, 0] * mirror, rtol=1e-12)
 
 
+def test_directions_given_past_a_full_turn_are_their_angle_within_it():
+    """Capytaine's 2π + π/4 is its π/4: with π/2 all on one side (port), so mirrored, the
+    same tables as the directions π/4 and π/2 (the project's 45°, 90°, 270°, 315°)."""
+    beyond = hull.from_capytaine_axes(_dataset(directions=(2 * math.pi + math.pi / 4, math.pi / 2)))
+    within = hull.from_capytaine_axes(_dataset(directions=(math.pi / 4, math.pi / 2)))
+    np.testing.assert_allclose(np.degrees(within["headings"]), [45.0, 90.0, 270.0, 315.0])
+    _same(beyond, within, rtol=1e-9)
+
+
 def test_a_direction_a_hair_above_zero_is_the_heading_zero():
     """Capytaine's 1e-13 rad is the project's 2π − 1e-13: taken as 0 (a heading table must
     lie in [0, 2π)), so the vessel builds with the headings 0 and 180°."""
