@@ -755,6 +755,20 @@ def test_tables_are_stored_as_read_only_arrays_of_their_kind():
             arr[(0,) * arr.ndim] = 1.0
 
 
+def test_a_vessel_keeps_copies_of_the_callers_arrays_and_leaves_them_writable():
+    """The caller's float64 arrays (which a view or ``np.asarray`` would share) stay
+    theirs: still writable after the vessel is built, and writing to them afterwards does
+    not change the vessel."""
+    t = {k: (np.array(v) if isinstance(v, np.ndarray) else v) for k, v in _tables().items()}
+    v = hull.HullVessel(**t)
+    for k in ("omega", "headings", "mass", "stiffness", "added_mass", "damping", "excitation"):
+        mine = t[k]
+        assert mine.flags.writeable, k
+        before = getattr(v, k).copy()
+        mine.flat[0] = mine.flat[0] * 2 + 1
+        np.testing.assert_array_equal(getattr(v, k), before, err_msg=k)
+
+
 @pytest.mark.parametrize("name", ["bilge_keel_span_m", "bilge_keel_length_m", "extra_roll_damping",
                                   "roll_amplitude"])
 def test_a_negative_or_non_numeric_scalar_field_is_refused_naming_it(name):

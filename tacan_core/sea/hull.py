@@ -501,8 +501,9 @@ class HullVessel(Vessel):
     course_keeping: tuple | None = None
 
     def __post_init__(self) -> None:
-        w = np.asarray(self.omega, float).reshape(-1)
-        h = np.asarray(self.headings, float).reshape(-1)
+        # copies: the vessel's tables are its own (read-only), not views of the caller's
+        w = np.array(self.omega, float).reshape(-1)
+        h = np.array(self.headings, float).reshape(-1)
         if w.size < 2 or not np.all(np.isfinite(w)) or w[0] <= 0 or np.any(np.diff(w) <= 0):
             raise InputError("vessel.omega", "must be >= 2 increasing frequencies > 0")
         if h.size < 1 or not np.all(np.isfinite(h)) or np.any(np.diff(h) <= 0) \
@@ -511,7 +512,7 @@ class HullVessel(Vessel):
         shapes = {"mass": (6, 6), "stiffness": (6, 6), "added_mass": (w.size, 6, 6),
                   "damping": (w.size, 6, 6), "excitation": (6, w.size, h.size)}
         for fname, shape in shapes.items():
-            a = np.asarray(getattr(self, fname), complex if fname == "excitation" else float)
+            a = np.array(getattr(self, fname), complex if fname == "excitation" else float)
             if a.shape != shape:
                 raise InputError(f"vessel.{fname}", f"expected shape {shape}, got {a.shape}")
             if not np.all(np.isfinite(a)):
