@@ -1146,3 +1146,17 @@ def test_an_mss_struct_without_main_has_no_particulars_and_a_missing_part_is_nam
             hull.hull_from_mss(data, "x")
         assert (err.value.field, err.value.reason) == (
             "vessel", f"not an MSS vessel structure with hydrodynamic coefficients ('{missing}')")
+
+
+@pytest.mark.parametrize("part", ["freqs", "headings", "A", "B", "C", "MRB"])
+def test_an_mss_struct_whose_table_is_not_numbers_is_refused_as_not_an_mss_vessel(part):
+    """A table of text where numbers belong (a struct read from another kind of file) is
+    refused as not an MSS vessel, with numpy's reason, and not passed on to fail later."""
+    data = _mss()
+    data[part] = np.full(np.shape(data[part]), "n/a")
+    with pytest.raises(InputError) as err:
+        hull.hull_from_mss(data, "x")
+    with pytest.raises(ValueError) as numpy_says:
+        np.asarray(data[part], float)
+    assert err.value.field == "vessel"
+    assert err.value.reason == f"not an MSS vessel structure with hydrodynamic coefficients ({numpy_says.value})"
