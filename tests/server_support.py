@@ -82,6 +82,16 @@ def documented_columns() -> list[str]:
     return names
 
 
+def ctrl_c_as_in_a_terminal() -> None:
+    """``preexec_fn`` for a child that a test stops with SIGINT, as Ctrl-C in a terminal
+    would: SIGINT at its default disposition. A shell runs a background job (``cmd &``
+    without job control, as ``nohup`` and many CI runners do) with SIGINT ignored, a child
+    inherits that, and Python then installs no KeyboardInterrupt handler: ``tacan view``
+    would never see the signal (found when CI ran that way: the viewer's stack showed
+    its main thread still sleeping 120 s after the SIGINT)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def free_port() -> int:
     with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
         s.bind(("127.0.0.1", 0))

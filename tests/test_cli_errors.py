@@ -22,7 +22,7 @@ import httpx
 import pytest
 
 import tacan_cli
-from server_support import free_port
+from server_support import ctrl_c_as_in_a_terminal, free_port
 
 ROOT = Path(__file__).resolve().parents[1]
 ENV = {**{k: v for k, v in os.environ.items() if not k.startswith("TACAN_")}, "PYTHONPATH": str(ROOT)}
@@ -120,7 +120,8 @@ def test_ctrl_c_stops_serve_quietly_with_a_tab_connected():
     api, view = free_port(), free_port()
     proc = subprocess.Popen([sys.executable, "-m", "tacan_cli", "serve", "--port", str(api),
                              "--viewer-port", str(view)], cwd=ROOT, env=ENV, text=True,
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, start_new_session=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, start_new_session=True,
+                            preexec_fn=ctrl_c_as_in_a_terminal)
     try:
         _wait_for(f"http://127.0.0.1:{api}/health", proc)
 

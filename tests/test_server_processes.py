@@ -19,7 +19,7 @@ from pathlib import Path
 import httpx
 import pytest
 
-from server_support import PAPER_SOLVE, REPO, child_pids, free_port
+from server_support import PAPER_SOLVE, REPO, child_pids, ctrl_c_as_in_a_terminal, free_port
 
 pytest.importorskip("distributed")
 
@@ -61,7 +61,7 @@ def _start(env: dict[str, str], log=subprocess.DEVNULL) -> tuple[subprocess.Pope
     port = free_port()
     proc = subprocess.Popen([sys.executable, "-c", f"from server.main import serve; serve('127.0.0.1', {port})"],
                             cwd=REPO, env={**os.environ, "PYTHONPATH": str(REPO), **env},
-                            stdout=subprocess.DEVNULL, stderr=log)
+                            stdout=subprocess.DEVNULL, stderr=log, preexec_fn=ctrl_c_as_in_a_terminal)
     url = f"http://127.0.0.1:{port}"
 
     def up():

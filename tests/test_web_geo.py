@@ -304,7 +304,7 @@ def test_read_only_viewer_keeps_flat_controls_disabled():
 
 def test_tacan_view_starts_on_a_geodetic_preset():
     import httpx
-    from server_support import free_port
+    from server_support import ctrl_c_as_in_a_terminal, free_port
 
     port = free_port()
     env = {k: v for k, v in os.environ.items() if k != "TACAN_API_TOKEN"}
@@ -312,7 +312,8 @@ def test_tacan_view_starts_on_a_geodetic_preset():
     env["PYTHONFAULTHANDLER"] = "1"                    # a stack dump on SIGABRT (below)
     proc = subprocess.Popen([sys.executable, "-m", "tacan_cli", "view", "--scenario", "straight-200nmi",
                              "--host", "127.0.0.1", "--viewer-port", str(port)], cwd=ROOT, env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True,
+                            preexec_fn=ctrl_c_as_in_a_terminal)
     lines: list[str] = []
     reader = threading.Thread(target=lambda: lines.extend(proc.stdout), daemon=True)
     reader.start()
