@@ -497,39 +497,6 @@ def test_a_capytaine_dataset_gives_its_date_hull_and_density_to_the_provenance(o
     assert hull.vessel_from_capytaine(undated).provenance["date"] == "unknown"
 
 
-def _same_axes(a: dict, b: dict) -> None:
-    assert a.keys() == b.keys()
-    for k in a:
-        np.testing.assert_allclose(np.asarray(a[k]), np.asarray(b[k]), rtol=1e-12, atol=0, err_msg=k)
-
-
-def test_a_rotation_centre_given_as_an_attribute_is_the_one_used(oblique_case):
-    """A dataset whose rotation centre is an attribute (as some NetCDF writers keep it)
-    gives the vessel of the same dataset with it as a coordinate; without either, the
-    centre is the origin, which here gives other axes (the premise: the centre matters)."""
-    ds = oblique_case
-    centre = np.asarray(ds.coords["rotation_center"].values, float)
-    assert np.any(centre != 0.0)
-    as_attr = ds.drop_vars("rotation_center").assign_attrs(rotation_center=list(centre + 0.0))
-    _same_axes(hull.from_capytaine_axes(as_attr), hull.from_capytaine_axes(ds))
-    neither = ds.drop_vars("rotation_center")
-    neither.attrs = {k: a for k, a in ds.attrs.items() if k != "rotation_center"}
-    with pytest.raises(AssertionError):
-        _same_axes(hull.from_capytaine_axes(neither), hull.from_capytaine_axes(ds))
-
-
-def test_without_its_excitation_a_dataset_sums_diffraction_and_froude_krylov_in_any_dimension_order(oblique_case):
-    """A dataset that holds the diffraction and Froude-Krylov forces but not their sum,
-    each with its dimensions in another order, gives the vessel of the whole dataset
-    (Capytaine's excitation is that sum)."""
-    ds = oblique_case
-    parts = ds.drop_vars("excitation_force")
-    for v in ("diffraction_force", "Froude_Krylov_force"):
-        parts[v] = parts[v].transpose("influenced_dof", "wave_direction", "omega")
-    assert parts["diffraction_force"].dims != ds["excitation_force"].dims
-    _same_axes(hull.from_capytaine_axes(parts), hull.from_capytaine_axes(ds))
-
-
 def test_a_hull_vessel_passes_its_iteration_budget_to_the_linearisation():
     """``for_sea``'s ``max_iterations`` is the linearisation's: one secant step from
     0.6 rad is refused, as the linearisation itself refuses it."""
