@@ -605,15 +605,15 @@ class _Chain:
             achieved, rate_, accel = servo_out.angles, servo_out.rate, servo_out.acceleration
         else:
             achieved, rate_, accel = commanded, crate, cacc
-        real = realise(self.mast, ship, target_t, achieved)                         # realisation
-        m = self.m
+        m = self.m                                       # the vectors at the output samples only
+        real = realise(self.mast, ship, target_t, achieved, output_every=m)           # realisation
         solution = Solution(
             azimuth=held["azimuth"], elevation=held["elevation"], alpha=_every(commanded[:, 0], m),
             gamma=_every(commanded[:, 1], m), beta=_every(commanded[:, 2], m),
             platform_centre=held["platform_centre"],
-            true_platform_centre=_every(real.true_platform_centre, m),
-            range=_every(real.range, m), pointing_error=_every(real.pointing_error, m),
-            boresight=_every(real.boresight, m), line_of_sight=_every(real.line_of_sight, m),
+            true_platform_centre=real.true_platform_centre,
+            range=real.range, pointing_error=_every(real.pointing_error, m),
+            boresight=real.boresight, line_of_sight=real.line_of_sight,
             flags=SolutionFlags(held["zenith"], held["gimbal_lock"]))
         return self._finish(t, ship, target_t, solution, commanded, achieved, rate_, accel,      # metrics
                             crate, cacc, real.pointing_error, real.twist_error, held["sensed"],

@@ -135,6 +135,48 @@ def test_realise_matches_matrix_products_and_swing_twist():
     np.testing.assert_array_equal(f_order.twist_error, got.twist_error)
 
 
+@pytest.mark.parametrize("every", [1, 2, 7, 16, 400, 401, 1000])
+def test_output_every_keeps_every_kth_vector_and_every_error(every):
+    """``output_every = k``: the errors of every sample, and range, boresight, line of
+    sight and platform centre of samples 0, k, 2k, .. (ceil(N / k) of them), each the
+    same number as in the full realisation, in the kernel and in the numpy fallback."""
+    from tacan_core.platform import _kernels
+    from tacan_core.platform.realisation import realise
+
+    gen = np.random.default_rng(11)
+    n = 400
+    ship = ShipState(gen.uniform(-50, 50, (n, 3)), gen.uniform(-np.pi, np.pi, n),
+                     gen.uniform(-0.5, 0.5, n), gen.uniform(-0.3, 0.3, n), gen.uniform(-0.2, 0.2, n))
+    target = gen.uniform(-2e4, 2e4, (n, 3)) * [1, 1, 0.2] + [0, 0, -3e3]
+    angles = gen.normal(0, 0.5, (n, 3))
+    full = realise(MAST, ship, target, angles)
+    part = realise(MAST, ship, target, angles, output_every=every)
+    kept = -(-n // every)
+    assert part.range.shape == (kept,) and part.boresight.shape == (kept, 3)
+    np.testing.assert_array_equal(part.pointing_error, full.pointing_error)
+    np.testing.assert_array_equal(part.twist_error, full.twist_error)
+    for name in ("range", "boresight", "line_of_sight", "true_platform_centre"):
+        np.testing.assert_array_equal(getattr(part, name), getattr(full, name)[::every])
+    inputs, out = _kernel_args(n, 12)
+    out = [out[0], out[1], np.empty(kept), *(np.empty((3, kept)) for _ in range(3))]
+    arrays = [x.copy() for x in out]
+    _kernels.realise_run(*inputs, *out, every)
+    _kernels._realise_arrays(*inputs, *arrays, every)
+    for got, want in zip(arrays, out):
+        np.testing.assert_allclose(got, want, rtol=1e-13, atol=1e-13)
+
+
+@pytest.mark.parametrize("bad", [0, -3, 1.5, True, "2", None])
+def test_output_every_refuses_what_is_not_a_whole_number_from_one(bad):
+    from tacan_core.errors import InputError
+    from tacan_core.platform.realisation import realise
+
+    ship = ShipState(np.zeros((2, 3)), np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2))
+    with pytest.raises(InputError) as err:
+        realise(MAST, ship, np.array([[1e3, 0, -100]] * 2), np.zeros((2, 3)), output_every=bad)
+    assert err.value.field == "output_every" and "whole number >= 1" in str(err.value)
+
+
 def test_numba_hypot_is_libm_hypot_within_two_ulp():
     """The realisation kernel's hypot (a square root where nothing can overflow or
     underflow, math.hypot elsewhere) against math.hypot, over 600 decades and the
@@ -199,8 +241,8 @@ def test_the_numpy_fallback_equals_the_kernel():
 
     inputs, kernel_out = _kernel_args(700, 5)
     arrays_out = [x.copy() for x in kernel_out]
-    _kernels.realise_run(*inputs, *kernel_out)
-    _kernels._realise_arrays(*inputs, *arrays_out)
+    _kernels.realise_run(*inputs, *kernel_out, 1)
+    _kernels._realise_arrays(*inputs, *arrays_out, 1)
     for got, want in zip(arrays_out, kernel_out):
         np.testing.assert_allclose(got, want, rtol=1e-13, atol=1e-13)
 
@@ -220,13 +262,13 @@ def test_an_uncompilable_kernel_falls_back_to_numpy_with_a_warning(monkeypatch):
             raise UnsupportedBytecodeError("Use of unsupported opcode (DICT_MERGE) found")
 
     inputs, kernel_out = _kernel_args(300, 6)
-    _kernels.realise_run(*inputs, *kernel_out)               # the real kernel
+    _kernels.realise_run(*inputs, *kernel_out, 1)            # the real kernel
     monkeypatch.setattr(_kernels, "_realise_dispatcher", Uncompilable())
     monkeypatch.setattr(_kernels, "_realise_ready", False)
     monkeypatch.setattr(_kernels, "realise_unavailable", None)
     fallback_out = [x.copy() * np.nan for x in kernel_out]
     with pytest.warns(RuntimeWarning, match="cannot be compiled.*DICT_MERGE"):
-        _kernels.realise_run(*inputs, *fallback_out)
+        _kernels.realise_run(*inputs, *fallback_out, 1)
     assert "DICT_MERGE" in _kernels.realise_unavailable
     for got, want in zip(fallback_out, kernel_out):
         np.testing.assert_allclose(got, want, rtol=1e-13, atol=1e-13)
@@ -235,5 +277,5 @@ def test_an_uncompilable_kernel_falls_back_to_numpy_with_a_warning(monkeypatch):
 
     with warnings.catch_warnings():
         warnings.simplefilter("error")                      # no second warning, no second try
-        _kernels.realise_run(*inputs, *again)
+        _kernels.realise_run(*inputs, *again, 1)
     np.testing.assert_array_equal(again[0], fallback_out[0])

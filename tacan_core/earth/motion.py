@@ -261,10 +261,13 @@ class Target:
         return out
 
 
-def _with_waves(pos, heading, motion, t) -> ShipState:
-    """h = track point + Rz(K)ᵀ (surge, sway, heave); φ, θ, ψ from the motion."""
+def _with_waves(pos, heading, motion, t, heading_trig=None) -> ShipState:
+    """h = track point + Rz(K)ᵀ (surge, sway, heave); φ, θ, ψ from the motion.
+
+    ``heading_trig``: (cos K, sin K) as floats where K is the same at every sample (a
+    straight track), so that they are not evaluated per sample; None: from ``heading``."""
     surge, sway, heave = motion.translation(t)
-    ck, sk = np.cos(heading), np.sin(heading)
+    ck, sk = (np.cos(heading), np.sin(heading)) if heading_trig is None else heading_trig
     pos = np.array(pos, dtype=float)          # a column at a time, in place
     pos[..., 0] += ck * surge - sk * sway
     pos[..., 1] += sk * surge + ck * sway
@@ -284,7 +287,9 @@ def ship_state(track: ShipTrack, motion: HarmonicMotion, t) -> ShipState:
     if is_geodetic_track(track):
         return scene_parts(track, motion, None, t)[0]
     pos, heading = track.at(t)
-    return _with_waves(pos, heading, motion, t)
+    straight = isinstance(track, ShipTrack) and track.turn_rate == 0.0 and np.ndim(heading) > 0
+    trig = (math.cos(track.heading), math.sin(track.heading)) if straight else None
+    return _with_waves(pos, heading, motion, t, trig)
 
 
 def placement(track, target, t) -> geodesy.Placement:

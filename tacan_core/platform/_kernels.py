@@ -310,10 +310,13 @@ _Arm = solver._Arm
 
 
 def _realise_run(lever_arm, pos, heading, roll, pitch, yaw, target, angles, err, twist, rng,
-                 bore, los, f_true):
+                 bore, los, f_true, every):
     """``antenna.realise_sample`` for each of the N samples: inputs (N, 3) and (N,),
-    outputs (N,) and (3, N)."""
+    outputs ``err``, ``twist`` (N,) and, of every ``every``-th sample (0, every, 2 every,
+    ..: M = ceil(N / every) of them), ``rng`` (M,), ``bore``, ``los``, ``f_true`` (3, M)."""
     arm = _Arm(lever_arm)
+    i = 0
+    q = 0
     for k in range(heading.shape[0]):
         e, tw, r, b, l, f = antenna.realise_sample(
             NUMBA, arm, (pos[k, 0], pos[k, 1], pos[k, 2]), heading[k],
@@ -321,18 +324,23 @@ def _realise_run(lever_arm, pos, heading, roll, pitch, yaw, target, angles, err,
             angles[k, 0], angles[k, 1], angles[k, 2])
         err[k] = e
         twist[k] = tw
-        rng[k] = r
-        for i in range(3):
-            bore[i, k] = b[i]
-            los[i, k] = l[i]
-            f_true[i, k] = f[i]
+        if i == 0:
+            rng[q] = r
+            for c in range(3):
+                bore[c, q] = b[c]
+                los[c, q] = l[c]
+                f_true[c, q] = f[c]
+            q += 1
+        i += 1
+        if i == every:
+            i = 0
 
 
 #: One signature, arrays of any layout ((N, 3) C arrays, (3, N) buffers seen as (N, 3)).
 _REALISE_SIGNATURE = (
     "void(UniTuple(float64, 3), float64[:, :], float64[:], float64[:], float64[:], "
     "float64[:], float64[:, :], float64[:, :], float64[:], float64[:], float64[:], "
-    "float64[:, :], float64[:, :], float64[:, :])")
+    "float64[:, :], float64[:, :], float64[:, :], int64)")
 _realise_dispatcher = njit(cache=True, nogil=True, error_model="numpy")(_realise_run)
 _realise_ready = False
 _realise_lock = threading.Lock()
@@ -349,7 +357,7 @@ def _check_compiled_sources(kernel) -> None:
 
 
 def _realise_arrays(lever_arm, pos, heading, roll, pitch, yaw, target, angles, err, twist, rng,
-                    bore, los, f_true):
+                    bore, los, f_true, every):
     """``antenna.realise_sample`` on whole arrays (numpy, ``_xp.ARRAY``): the same
     functions as the kernel, vectorised, the same arguments as :func:`_realise_run`. Used
     only where numba cannot compile those functions (see :func:`realise_run`)."""
@@ -357,9 +365,9 @@ def _realise_arrays(lever_arm, pos, heading, roll, pitch, yaw, target, angles, e
         _xp.ARRAY, _Arm(lever_arm), tuple(pos[:, i] for i in range(3)), heading,
         (roll, pitch, yaw), tuple(target[:, i] for i in range(3)),
         angles[:, 0], angles[:, 1], angles[:, 2])
-    err[:], twist[:], rng[:] = e, tw, r
+    err[:], twist[:], rng[:] = e, tw, r[::every]
     for i in range(3):
-        bore[i], los[i], f_true[i] = b[i], l[i], f[i]
+        bore[i], los[i], f_true[i] = b[i][::every], l[i][::every], f[i][::every]
 
 
 #: Why the kernel could not be compiled (None: it is compiled, or not tried yet).
@@ -458,4 +466,4 @@ def warm_up() -> None:
     out = np.zeros((3, 1))
     realise_run((0.0, 0.0, 0.0), np.zeros((1, 3)), *(np.zeros(1) for _ in range(4)),
                 np.ones((1, 3)), np.zeros((1, 3)), np.zeros(1), np.zeros(1), np.zeros(1),
-                out, out.copy(), out.copy())
+                out, out.copy(), out.copy(), 1)

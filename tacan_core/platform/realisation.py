@@ -27,6 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import InputError
 from ..kinematics.antenna import realise_sample, twist_angle
 from ..kinematics.geometry import Mast, ShipState
 
@@ -41,9 +42,11 @@ class Realisation:
     ----------
     pointing_error : (N,) [rad]
     twist_error : (N,) [rad], in (−π, π]
-    boresight, line_of_sight : (N, 3) unit vectors [NED]
-    true_platform_centre : (N, 3) [m, NED]
-    range : (N,) [m] from the true platform centre to the target
+    boresight, line_of_sight : (M, 3) unit vectors [NED]
+    true_platform_centre : (M, 3) [m, NED]
+    range : (M,) [m] from the true platform centre to the target
+
+    M = N, or ceil(N / k) of every k-th sample (:func:`realise`'s ``output_every``).
     """
 
     pointing_error: np.ndarray
@@ -54,7 +57,8 @@ class Realisation:
     range: np.ndarray
 
 
-def realise(mast: Mast, ship: ShipState, target: np.ndarray, angles: np.ndarray) -> Realisation:
+def realise(mast: Mast, ship: ShipState, target: np.ndarray, angles: np.ndarray,
+            output_every: int = 1) -> Realisation:
     """Measure achieved angles on the true ship.
 
     One pass of a numba kernel over the samples (:func:`realise_sample` per sample: no
@@ -68,20 +72,33 @@ def realise(mast: Mast, ship: ShipState, target: np.ndarray, angles: np.ndarray)
     target : (N, 3) [m, NED]
     angles : (N, 3)
         Achieved α, γ, β [rad].
+    output_every : int
+        k >= 1: ``boresight``, ``line_of_sight``, ``true_platform_centre`` and ``range``
+        are of the samples 0, k, 2k, .. only (M = ceil(N / k) of them: the output samples
+        of a run evaluated k times an output sample), so that they are neither stored nor
+        allocated for the others; the errors are of every sample. The values are the same
+        as with k = 1.
 
     Returns
     -------
     Realisation
+        ``pointing_error``, ``twist_error`` (N,); the others (M, ...).
     """
     from ._kernels import realise_run
 
     n = angles.shape[0]
-    err, twist, rng = np.empty(n), np.empty(n), np.empty(n)
-    # (3, N) buffers, written a component at a time; returned as (N, 3) views
-    bore, los, f_true = np.empty((3, n)), np.empty((3, n)), np.empty((3, n))
+    if isinstance(output_every, bool) or not isinstance(output_every, (int, np.integer)) \
+            or output_every < 1:
+        raise InputError("output_every", f"expected a whole number >= 1, got {output_every!r}")
+    every = int(output_every)
+    kept = -(-n // every)
+    err, twist, rng = np.empty(n), np.empty(n), np.empty(kept)
+    # (3, M) buffers, written a component at a time; returned as (M, 3) views
+    bore, los, f_true = np.empty((3, kept)), np.empty((3, kept)), np.empty((3, kept))
     realise_run(tuple(float(v) for v in mast.lever_arm), _full(ship.position, (n, 3)),
                 *(_full(getattr(ship, a), (n,)) for a in ("heading", "roll", "pitch", "yaw")),
-                _full(target, (n, 3)), _full(angles, (n, 3)), err, twist, rng, bore, los, f_true)
+                _full(target, (n, 3)), _full(angles, (n, 3)), err, twist, rng, bore, los, f_true,
+                every)
     return Realisation(pointing_error=err, twist_error=twist, boresight=bore.T,
                        line_of_sight=los.T, true_platform_centre=f_true.T, range=rng)
 
