@@ -519,10 +519,15 @@ class _Chain:
         return res if self.m == 1 else _decimate(res, self.m, t)
 
     def _finish(self, t, ship, target_t, solution, commanded, achieved, rate_, accel,
-                crate, cacc, pointing_error, twist, sensed=None, servo_out=None, out_t=None):
+                crate, cacc, pointing_error, twist, sensed=None, servo_out=None, out_t=None,
+                at_outputs=None):
         """The summary of the evaluation samples ``t``; with ``out_t`` (the output times)
         the series are every m-th of them and ``solution`` and ``sensed`` are given at
-        the output samples already, else the series are the evaluation samples."""
+        the output samples already, else the series are the evaluation samples.
+        ``at_outputs``: series given at the output samples already (``gimbal_rate``,
+        ``gimbal_acceleration``, ``commanded_rate``, ``commanded_acceleration``), whose
+        arguments above then hold only values whose peaks are theirs over ``t`` (a
+        controller's, one per period)."""
         was_transmitting = bool(self.inhibit_state[0] > 0.5)
         transmitting = metrics.inhibit(self.inhibit, t, pointing_error, self.inhibit_state)
         summary = metrics.summarise(pointing_error, twist, transmitting, rate_, accel, crate,
@@ -532,14 +537,15 @@ class _Chain:
         no_flags = np.zeros((-(-commanded.shape[0] // m), 3), dtype=bool)
         flags = {name: no_flags if servo_out is None else _every(getattr(servo_out, name), m)
                  for name in ("rate_limited", "acceleration_limited", "travel_limited")}
+        series = {"gimbal_rate": _every(rate_, m), "gimbal_acceleration": _every(accel, m),
+                  "commanded_rate": _every(crate, m), "commanded_acceleration": _every(cacc, m)}
+        series.update(at_outputs or {})
         return SimulationResult(
             t=t if out_t is None else out_t, roll=_every(ship.roll, m),
             pitch=_every(ship.pitch, m), yaw=_every(ship.yaw, m),
             heading=_every(np.asarray(ship.heading), m), position=_every(ship.position, m),
-            target=_every(target_t, m), solution=solution, gimbal_rate=_every(rate_, m),
-            gimbal_acceleration=_every(accel, m), summary=summary,
-            commanded=_every(commanded, m), achieved=_every(achieved, m),
-            commanded_rate=_every(crate, m), commanded_acceleration=_every(cacc, m),
+            target=_every(target_t, m), solution=solution, summary=summary,
+            commanded=_every(commanded, m), achieved=_every(achieved, m), **series,
             pointing_error=_every(pointing_error, m), twist_error=_every(twist, m),
             transmitting=_every(transmitting, m), sensed=sensed, **flags,
             warnings=self.plan.warnings)
@@ -583,7 +589,7 @@ class _Chain:
                         [np.asarray(getattr(sensed_ship, n))[out]
                          for n in ("roll", "pitch", "yaw", "heading")]).T}
         else:                                                   # a controller of its own rate
-            commanded_all, crate_all, cacc_all, held = self._controller(k, out)
+            commanded_all, crate_all, outputs, held = self._controller(k, out)
         if first:
             self.history = commanded_all[:pre]
             if self.servo is not None:
@@ -595,8 +601,9 @@ class _Chain:
         target_t = target_all[sl]
         if crate_all is None:
             crate, cacc = command_stage.commanded_rates(self.history, commanded, self.dt)
-        else:
-            crate, cacc = crate_all[sl], cacc_all[sl]
+            outputs = None
+        else:           # per controller period (their peaks are those of every sample)
+            crate, cacc = crate_all
         self.history = np.concatenate([self.history, commanded[-2:]])[-2:]
         servo_out = None
         if self.servo is not None:                                                  # servo
@@ -615,9 +622,13 @@ class _Chain:
             range=real.range, pointing_error=_every(real.pointing_error, m),
             boresight=real.boresight, line_of_sight=real.line_of_sight,
             flags=SolutionFlags(held["zenith"], held["gimbal_lock"]))
+        at_outputs = None if outputs is None else {"commanded_rate": outputs[0],
+                                                   "commanded_acceleration": outputs[1]}
+        if at_outputs is not None and self.servo is None:           # the gimbal's are the setpoint's
+            at_outputs.update(gimbal_rate=outputs[0], gimbal_acceleration=outputs[1])
         return self._finish(t, ship, target_t, solution, commanded, achieved, rate_, accel,      # metrics
                             crate, cacc, real.pointing_error, real.twist_error, held["sensed"],
-                            servo_out, out_t=out_t)
+                            servo_out, out_t=out_t, at_outputs=at_outputs)
 
     def _sense_and_command(self, times, k, ship, target):
         """The sensing and command stages at ``times`` (indices ``k`` for the noise)."""
@@ -664,15 +675,25 @@ class _Chain:
                                              for key in new}
         from .platform._kernels import first_order_hold
 
-        setpoint, crate, cacc = (np.empty((3, e.size)).T for _ in range(3))  # (N, 3) views
+        setpoint = np.empty((3, e.size)).T                       # an (N, 3) view
         first_order_hold(np.ascontiguousarray(done["c"]), int(done["j"][0]), int(e[0]), n,
-                         self.controller_rate, self.controller_rate ** 2, setpoint, crate, cacc)
+                         setpoint)
+        # The setpoint's rate and acceleration are constant over each controller period:
+        # per row of the table, not per evaluation sample.
+        steps = wrap_angle(np.diff(done["c"], axis=0))          # step of row r: steps[r − 1]
+        fc = self.controller_rate
+        crate = np.concatenate([np.full((1, 3), np.nan), steps * fc])
+        cacc = np.concatenate([np.full((2, 3), np.nan), (steps[1:] - steps[:-1]) * (fc * fc)])
         self.controller = {key: v[-3:] for key, v in done.items()}
-        row = np.floor_divide(e[out], n) - done["j"][0]         # row of c[j] in the table
+        j0 = done["j"][0]
+        row = np.floor_divide(e[out], n) - j0                    # row of c[j] in the table
         held = {key: done[key][row] for key in ("azimuth", "elevation", "platform_centre",
                                                 "zenith", "gimbal_lock")}
         held["sensed"] = done["sensed"][row] if self.sensor is not None else None
-        return setpoint, crate, cacc, held
+        # The rows the samples from ``out.start`` on fall in (each at least once: consecutive
+        # samples, n to a row), for the summary's peaks, and their values at the outputs.
+        rows = slice(int(e[out.start]) // n - j0, int(e[-1]) // n - j0 + 1)
+        return setpoint, (crate[rows], cacc[rows]), (crate[row], cacc[row]), held
 
 
 def simulate(mast: Mast, track: ShipTrack, motion: HarmonicMotion, target: Target,

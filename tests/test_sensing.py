@@ -218,6 +218,38 @@ def test_the_controller_setpoint_is_the_causal_first_order_hold_of_its_samples()
     np.testing.assert_allclose(res.commanded_rate[keep], (now - before) * fc, atol=1e-10)
 
 
+@pytest.mark.parametrize("with_servo", [True, False])
+def test_the_controller_rate_peaks_are_those_of_every_evaluation_sample(with_servo):
+    """The setpoint's rate and acceleration are taken once a controller period (they are
+    constant over it): the summary's peaks of a run evaluated 16 times an output sample
+    equal the largest values of the same run output at every evaluation sample, for the
+    whole run and for blocks whose edges fall inside controller periods (24 evaluation
+    samples a period, 112 a block); the output series are every 16th of the fine run's."""
+    sc = core.SCENARIOS["frigate-ss5-harmonic"]
+    sensor = Sensor(latency=0.02, noise=0.01 * DEG, update_rate=50.0, seed=4)
+    servo = Servo(natural_frequency=2 * math.pi * 3.0, damping=0.7) if with_servo else None
+    kw = dict(sensor=sensor, servo=servo, controller_rate=800.0 / 24)
+    coarse = simulate(sc.mast, sc.track, sc.motion, sc.target, 12.0, 50.0, oversampling=16, **kw)
+    fine = simulate(sc.mast, sc.track, sc.motion, sc.target, 12.0, 800.0, oversampling=1, **kw)
+    names = ["commanded_rate", "commanded_acceleration"] + (
+        [] if with_servo else ["gimbal_rate", "gimbal_acceleration"])
+    for name in names:
+        np.testing.assert_allclose(getattr(coarse, name), getattr(fine, name)[::16],
+                                   rtol=1e-9, atol=1e-9)
+    for field, series in (("peak_commanded_rate", "commanded_rate"),
+                          ("peak_commanded_acceleration", "commanded_acceleration")):
+        peaks = np.max(np.abs(getattr(fine, series)), axis=0)
+        got = [getattr(coarse.summary, field)[a] for a in ("alpha", "gamma", "beta")]
+        np.testing.assert_allclose(got, peaks, rtol=1e-9)
+        assert min(got) > 0
+    blocks = list(simulate_blocks(sc.mast, sc.track, sc.motion, sc.target, 12.0, 50.0,
+                                  block_samples=7, oversampling=16, **kw))
+    for i, block in enumerate(blocks):
+        part = fine.commanded_acceleration[i * 7 * 16:(i + 1) * 7 * 16]
+        got = [block.summary.peak_commanded_acceleration[a] for a in ("alpha", "gamma", "beta")]
+        np.testing.assert_allclose(got, np.max(np.abs(part), axis=0), rtol=1e-9)
+
+
 def test_with_noise_and_a_controller_rate_the_achieved_acceleration_does_not_depend_on_the_rates():
     """A 100 Hz noisy sensor (white per update) and a 4 Hz servo, controller at 100 Hz: the
     peak achieved acceleration and the p95 do not depend on the output rate (50 .. 400 Hz at
