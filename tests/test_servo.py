@@ -510,3 +510,33 @@ def test_recorded_motion_with_latency_and_servo_holds_the_first_sample():
     late = res.t > 2.0
     want = np.abs(motion.attitude(res.t[late])[0] - motion.attitude(res.t[late] - 0.04)[0])
     np.testing.assert_allclose(res.pointing_error[late], want, atol=1e-5)   # + the 20 Hz servo lag
+
+
+def test_the_kernels_wrap_is_the_floor_formula_bit_for_bit():
+    """``_kernels._wrap`` returns x itself within |x| <= 3 (where the floor is 0) and the
+    floor formula x − 2π floor((x + π) / 2π), kept in (−π, π], elsewhere: the same bits as
+    the formula for every x, the boundaries of both branches and ±π included."""
+    import math
+
+    from numba import njit
+
+    from tacan_core.platform import _kernels
+
+    @njit
+    def wrapped(x, out):
+        for k in range(x.size):
+            out[k] = _kernels._wrap(x[k])
+
+    def formula(x):
+        y = x - 2 * math.pi * math.floor((x + math.pi) / (2 * math.pi))
+        return y + 2 * math.pi if y <= -math.pi else (y - 2 * math.pi if y > math.pi else y)
+
+    gen = np.random.default_rng(8)
+    edges = np.array([3.0, -3.0, math.pi, -math.pi, 0.0, -0.0, 2 * math.pi, -2 * math.pi, 1e6])
+    x = np.concatenate([gen.uniform(-4, 4, 20000), gen.uniform(-1e4, 1e4, 5000), edges,
+                        np.nextafter(edges, np.inf), np.nextafter(edges, -np.inf)])
+    out = np.empty_like(x)
+    wrapped(x, out)
+    want = np.array([formula(v) for v in x])
+    assert np.array_equal(out.view(np.int64), want.view(np.int64))
+    assert np.all((out > -math.pi) & (out <= math.pi))

@@ -36,6 +36,10 @@ _TWO_PI = 2.0 * math.pi
 
 @njit(cache=True, inline="always")
 def _wrap(x):
+    """x wrapped to (−π, π]. Within |x| <= 3 the floor below is 0 and x − 0 is x: that
+    common case skips the division."""
+    if -3.0 <= x <= 3.0:
+        return x
     y = x - _TWO_PI * math.floor((x + math.pi) / _TWO_PI)
     if y <= -math.pi:
         y += _TWO_PI
