@@ -641,11 +641,17 @@ class VersionMismatch(RuntimeError):
     """A worker runs another version of the package than the client (rows would differ)."""
 
 
-#: glibc's ``mallopt`` parameter M_MMAP_THRESHOLD (malloc.h).
-_M_MMAP_THRESHOLD = -3
+#: glibc's ``mallopt`` parameters M_TRIM_THRESHOLD and M_MMAP_THRESHOLD (malloc.h).
+_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3
 #: Blocks up to this size [bytes] come from the heap in a worker: glibc's largest mmap
 #: threshold on 64-bit (HEAP_MAX_SIZE / 2), a 10^6-sample column (8 MB) well inside it.
 WORKER_MMAP_THRESHOLD = 32 * 2 ** 20
+#: Free memory [bytes] at the top of a worker's heap that it keeps for its next run
+#: instead of giving it back (glibc's M_TRIM_THRESHOLD): a design run's heap peaks near
+#: 60 MB above what the worker holds between runs.
+WORKER_TRIM_THRESHOLD = 256 * 2 ** 20
+#: The value dask's nanny gives MALLOC_TRIM_THRESHOLD_ (``distributed.nanny.pre-spawn-environ``).
+_NANNY_TRIM_THRESHOLD = "65536"
 _malloc_tuned: list[bool] = []
 
 
@@ -662,19 +668,29 @@ def tune_worker_malloc() -> bool:
     sets M_MMAP_THRESHOLD to :data:`WORKER_MMAP_THRESHOLD` (what the dynamic rule would
     reach), once per process, where ``MALLOC_TRIM_THRESHOLD_`` is set (a process without
     it keeps glibc's dynamic threshold) and ``MALLOC_MMAP_THRESHOLD_`` is not (the
-    user's choice wins), on glibc only. The trim threshold stays: freed memory at the
-    top of the heap still goes back to the system.
+    user's choice wins), on glibc only.
 
-    Returns True when the threshold was set (now or by an earlier call).
+    Where ``MALLOC_TRIM_THRESHOLD_`` is the nanny's own 65536 it also sets M_TRIM_THRESHOLD
+    to :data:`WORKER_TRIM_THRESHOLD`: with the nanny's, the heap's free top was given
+    back after every run and faulted in again by the next (about 11 000 page faults and
+    15 % of a design run's CPU); a worker now keeps up to 256 MiB of free heap for its
+    next run, so it holds about its largest run's peak between runs. Another value of
+    the variable (the user's) is left alone.
+
+    Returns True when the mmap threshold was set (now or by an earlier call).
     """
     if _malloc_tuned:
         return _malloc_tuned[0]
     done = False
-    if "MALLOC_TRIM_THRESHOLD_" in os.environ and "MALLOC_MMAP_THRESHOLD_" not in os.environ:
+    trim = os.environ.get("MALLOC_TRIM_THRESHOLD_")
+    if trim is not None and "MALLOC_MMAP_THRESHOLD_" not in os.environ:
         try:
             if os.confstr("CS_GNU_LIBC_VERSION"):
                 import ctypes
-                done = ctypes.CDLL(None).mallopt(_M_MMAP_THRESHOLD, WORKER_MMAP_THRESHOLD) == 1
+                libc = ctypes.CDLL(None)
+                done = libc.mallopt(_M_MMAP_THRESHOLD, WORKER_MMAP_THRESHOLD) == 1
+                if done and trim.strip() == _NANNY_TRIM_THRESHOLD:
+                    libc.mallopt(_M_TRIM_THRESHOLD, WORKER_TRIM_THRESHOLD)
         except (AttributeError, OSError, ValueError):
             done = False
     _malloc_tuned.append(done)
