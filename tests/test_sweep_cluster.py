@@ -122,6 +122,7 @@ def test_tacan_sweep_on_a_dask_scheduler_survives_a_killed_worker(tmp_path):
 
 _HEAP_PROBE = r"""
 import os
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 from tacan_core.study.sweep import tune_worker_malloc
@@ -139,16 +140,20 @@ def rss():
     return int(open("/proc/self/statm").read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
 
 def kept():
-    # whether a freed 24 MiB block stays with the process (is not given back)
-    a = np.ones(3 * 2 ** 20)
+    # whether 96 MiB freed (four 24 MiB blocks: more than one 64 MiB heap of a thread's
+    # arena) stay with the process (are not given back)
+    a = [np.ones(3 * 2 ** 20) for _ in range(4)]
     full = rss()
     del a
-    return full - rss() < 8 * 2 ** 20
+    return full - rss() < 16 * 2 ** 20
 
+pool = ThreadPoolExecutor(1)             # dask runs its tasks in a thread pool
 before = in_heap(np.ones(2 ** 18))       # 2 MiB
 kept_before = kept()
 tuned = tune_worker_malloc()
-print(before, tuned, in_heap(np.ones(2 ** 18)), tune_worker_malloc(), kept_before, kept())
+in_threads = all(pool.submit(kept).result() for _ in range(3))
+print(before, tuned, in_heap(np.ones(2 ** 18)), tune_worker_malloc(), kept_before, kept(),
+      in_threads)
 """
 
 
@@ -157,24 +162,25 @@ print(before, tuned, in_heap(np.ones(2 ** 18)), tune_worker_malloc(), kept_befor
 def test_a_worker_gets_large_arrays_from_the_heap_again():
     """Under the environment dask's nanny gives a worker (MALLOC_TRIM_THRESHOLD_=65536),
     glibc maps every array above 128 KiB afresh; after ``tune_worker_malloc`` a 2 MiB
-    array comes from the heap, and a freed 24 MiB block stays with the worker for its next
-    run (it was given back to the system at once). A user's MALLOC_MMAP_THRESHOLD_ is left
+    array comes from the heap, and 96 MiB freed, in the main thread or in a pool thread as
+    a task runs in, stay with the worker for its next run (they were given back to the
+    system at once). A user's MALLOC_MMAP_THRESHOLD_ is left
     alone, a trim threshold of the user's keeps its effect, and so is a process without the
     nanny's variable."""
     env = {**os.environ, "PYTHONPATH": str(REPO), "MALLOC_TRIM_THRESHOLD_": "65536"}
     env.pop("MALLOC_MMAP_THRESHOLD_", None)
     out = subprocess.run([sys.executable, "-c", _HEAP_PROBE], cwd=REPO, env=env, check=True,
                          capture_output=True, text=True).stdout.split()
-    assert out == ["False", "True", "True", "True", "False", "True"]
+    assert out == ["False", "True", "True", "True", "False", "True", "True"]
     env["MALLOC_TRIM_THRESHOLD_"] = "65537"                 # the user's: the heap, but trimmed
     out = subprocess.run([sys.executable, "-c", _HEAP_PROBE], cwd=REPO, env=env, check=True,
                          capture_output=True, text=True).stdout.split()
-    assert out == ["False", "True", "True", "True", "False", "False"]
+    assert out[:6] == ["False", "True", "True", "True", "False", "False"]
     env["MALLOC_TRIM_THRESHOLD_"] = "65536"
     env["MALLOC_MMAP_THRESHOLD_"] = "131072"
     out = subprocess.run([sys.executable, "-c", _HEAP_PROBE], cwd=REPO, env=env, check=True,
                          capture_output=True, text=True).stdout.split()
-    assert out == ["False", "False", "False", "False", "False", "False"]
+    assert out == ["False", "False", "False", "False", "False", "False", "False"]
     for name in ("MALLOC_TRIM_THRESHOLD_", "MALLOC_MMAP_THRESHOLD_"):   # a plain process
         env.pop(name)
     out = subprocess.run([sys.executable, "-c", _HEAP_PROBE], cwd=REPO, env=env, check=True,

@@ -641,8 +641,8 @@ class VersionMismatch(RuntimeError):
     """A worker runs another version of the package than the client (rows would differ)."""
 
 
-#: glibc's ``mallopt`` parameters M_TRIM_THRESHOLD and M_MMAP_THRESHOLD (malloc.h).
-_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3
+#: glibc's ``mallopt`` parameters M_TRIM_THRESHOLD, M_TOP_PAD and M_MMAP_THRESHOLD (malloc.h).
+_M_TRIM_THRESHOLD, _M_TOP_PAD, _M_MMAP_THRESHOLD = -1, -2, -3
 #: Blocks up to this size [bytes] come from the heap in a worker: glibc's largest mmap
 #: threshold on 64-bit (HEAP_MAX_SIZE / 2), a 10^6-sample column (8 MB) well inside it.
 WORKER_MMAP_THRESHOLD = 32 * 2 ** 20
@@ -650,6 +650,10 @@ WORKER_MMAP_THRESHOLD = 32 * 2 ** 20
 #: instead of giving it back (glibc's M_TRIM_THRESHOLD): a design run's heap peaks near
 #: 60 MB above what the worker holds between runs.
 WORKER_TRIM_THRESHOLD = 256 * 2 ** 20
+#: glibc's M_TOP_PAD in a worker [bytes]: a thread's arena keeps its free heaps (of at most
+#: 64 MiB each) instead of unmapping them (glibc's heap_trim keeps a heap while its free
+#: space is below this pad), and the main heap grows this much at a time.
+WORKER_TOP_PAD = 64 * 2 ** 20
 #: The value dask's nanny gives MALLOC_TRIM_THRESHOLD_ (``distributed.nanny.pre-spawn-environ``).
 _NANNY_TRIM_THRESHOLD = "65536"
 _malloc_tuned: list[bool] = []
@@ -671,11 +675,13 @@ def tune_worker_malloc() -> bool:
     user's choice wins), on glibc only.
 
     Where ``MALLOC_TRIM_THRESHOLD_`` is the nanny's own 65536 it also sets M_TRIM_THRESHOLD
-    to :data:`WORKER_TRIM_THRESHOLD`: with the nanny's, the heap's free top was given
-    back after every run and faulted in again by the next (about 11 000 page faults and
-    15 % of a design run's CPU); a worker now keeps up to 256 MiB of free heap for its
-    next run, so it holds about its largest run's peak between runs. Another value of
-    the variable (the user's) is left alone.
+    to :data:`WORKER_TRIM_THRESHOLD` and M_TOP_PAD to :data:`WORKER_TOP_PAD`: with the
+    nanny's, the heap's free top was given back after every run and faulted in again by
+    the next, and so were the heaps of the arena of the thread a task runs in (dask runs
+    tasks in a thread pool; glibc unmaps such a heap once it is free): about 7 000 page
+    faults and 15 % of a design run's CPU. A worker now keeps up to 256 MiB of free main
+    heap and its threads' free heaps for its next run, so it holds about its largest
+    run's peak between runs. Another value of the variable (the user's) is left alone.
 
     Returns True when the mmap threshold was set (now or by an earlier call).
     """
@@ -691,6 +697,7 @@ def tune_worker_malloc() -> bool:
                 done = libc.mallopt(_M_MMAP_THRESHOLD, WORKER_MMAP_THRESHOLD) == 1
                 if done and trim.strip() == _NANNY_TRIM_THRESHOLD:
                     libc.mallopt(_M_TRIM_THRESHOLD, WORKER_TRIM_THRESHOLD)
+                    libc.mallopt(_M_TOP_PAD, WORKER_TOP_PAD)
         except (AttributeError, OSError, ValueError):
             done = False
     _malloc_tuned.append(done)
