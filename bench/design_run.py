@@ -3,6 +3,7 @@
     python bench/design_run.py                 # the ratios, stage by stage, the cost model
     python bench/design_run.py --quick         # the ratios only
     python bench/design_run.py --json out.json
+    python bench/design_run.py --quick --worker-malloc   # glibc's malloc as a sweep worker has it
 
 The run of a design sweep: 600 s at 50 Hz (30 000 samples) of the frigate in the irregular
 sea state 5 (``frigate-ss5``, 200 components), the ``heavy-tacan`` platform (sensor, servo,
@@ -198,11 +199,24 @@ def main(argv=None) -> int:
     ap.add_argument("--json", metavar="FILE")
     ap.add_argument("--wall", action="store_true", help="wall-clock instead of CPU time")
     ap.add_argument("--no-cold", action="store_true", help="skip the cold start (fresh interpreters)")
+    ap.add_argument("--worker-malloc", action="store_true",
+                    help="glibc's malloc as in a sweep worker: dask's nanny's MALLOC_TRIM_THRESHOLD_=65536 "
+                         "(this script restarts itself with it), then tacan_core.study.sweep.tune_worker_malloc")
     args = ap.parse_args(argv)
+    if args.worker_malloc and os.environ.get("MALLOC_TRIM_THRESHOLD_") != "65536":
+        # glibc reads the variable when the process starts: start again with it
+        os.execve(sys.executable, [sys.executable, *sys.argv],
+                  {**os.environ, "MALLOC_TRIM_THRESHOLD_": "65536"})
     global CLOCK
     if args.wall:
         CLOCK = time.perf_counter
-    print(f"tacan_core {core.__version__}, numpy {np.__version__}, {os.cpu_count()} cores, {load()}")
+    malloc = "glibc's default"
+    if args.worker_malloc:
+        from tacan_core.study.sweep import tune_worker_malloc
+
+        malloc = "a sweep worker's (tuned)" if tune_worker_malloc() else "the nanny's (not tuned)"
+    print(f"tacan_core {core.__version__}, numpy {np.__version__}, {os.cpu_count()} cores, {load()}; "
+          f"malloc: {malloc}")
     core.servo.warm_up()
     fig = {"ratios": ratios(args.repeat), "load_ratios": os.getloadavg()}
     r = fig["ratios"]

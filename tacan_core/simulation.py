@@ -39,11 +39,13 @@ same run. The automatic oversampling sees each controller period at
 held value's age span [τ, τ + 1/f_u)) at ``AGE_SAMPLES``; a rate too low for the
 dynamics is a warning (``SimulationResult.warnings``) naming the field.
 
-**Multi-rate evaluation.** Only the servo's recurrence, the realisation and the
+**Multi-rate evaluation.** Only the servo's recurrence, the realisation's errors and the
 statistics run at the evaluation rate. The sensor and the command are computed at the
 controller instants (or, without a controller, at every evaluation sample); the
-controller's first-order hold is a numba kernel over the evaluation samples; the
-command's other fields and the sensed state are gathered at the output samples alone.
+controller's first-order hold is a numba kernel over the evaluation samples, its rate
+and acceleration (constant over a controller period) are taken once a period; the
+command's other fields, the sensed state and the realisation's vectors (``realise``'s
+``output_every``) are kept at the output samples alone.
 The true motion the realisation needs at the evaluation samples is, for an irregular
 sea (a motion with ``series_and_rate`` and ``hermite_bound``), the harmonic sum and its
 exact time derivative at nodes every p evaluation samples (p the largest divisor of the
@@ -654,6 +656,12 @@ class _Chain:
         the sensed state are controller sample j's, returned at the samples ``out`` of
         ``e`` only (the output samples). The last three controller samples are carried to
         the next block.
+
+        Returns ``(setpoint, (rate, acceleration), (rate_out, acceleration_out), held)``:
+        the setpoint (N, 3) at every sample of ``e``; its rate and acceleration once per
+        controller period that the samples from ``out.start`` on fall in (constant over a
+        period: their peaks are those of every sample), and at the output samples; the
+        held fields at the output samples.
         """
         n = self.plan.controller_every
         j_first, j_last = int(e[0]) // n - 2, int(e[-1]) // n
@@ -683,7 +691,7 @@ class _Chain:
         steps = wrap_angle(np.diff(done["c"], axis=0))          # step of row r: steps[r − 1]
         fc = self.controller_rate
         crate = np.concatenate([np.full((1, 3), np.nan), steps * fc])
-        cacc = np.concatenate([np.full((2, 3), np.nan), (steps[1:] - steps[:-1]) * (fc * fc)])
+        cacc = np.concatenate([np.full((2, 3), np.nan), (steps[1:] - steps[:-1]) * fc ** 2])
         self.controller = {key: v[-3:] for key, v in done.items()}
         j0 = done["j"][0]
         row = np.floor_divide(e[out], n) - j0                    # row of c[j] in the table
