@@ -149,6 +149,30 @@ def test_sway_is_to_starboard():
     np.testing.assert_allclose(s.position, [0.0, 2.0, 0.0], atol=1e-15)   # heading north: east
 
 
+@pytest.mark.parametrize("heading", [0.0, 0.7, -2.9, math.pi])
+def test_a_straight_track_takes_cos_k_once_with_the_same_numbers(heading):
+    """On a straight track K is the same at every sample, so ``ship_state`` takes cos K and
+    sin K once: the positions are those of h = track + Rz(K)ᵀ (surge, sway, heave) with
+    cos K and sin K of every sample, bit for bit (a scalar and an array of one value give
+    the same cosine), and a turning track is unchanged."""
+    from tacan_core.earth import motion as motion_stage
+
+    motion = HarmonicMotion(surge=Harmonic(0.7, 9.0), sway=Harmonic(1.3, 7.0, 0.4),
+                            heave=Harmonic(0.9, 6.0), roll=Harmonic(0.1, 10.0))
+    t = np.linspace(0.0, 300.0, 7001)
+    for track in (ShipTrack((10.0, -5.0, 0.0), heading=heading, speed=7.5),
+                  ShipTrack((10.0, -5.0, 0.0), heading=heading, speed=7.5, turn_rate=0.01)):
+        pos, k = track.at(t)
+        want = motion_stage._with_waves(pos, k, motion, t)         # cos, sin of every sample
+        got = ship_state(track, motion, t)
+        assert np.array_equal(got.position, want.position)
+        assert np.array_equal(got.heading, want.heading)
+        surge, sway, heave = motion.translation(t)
+        c, s_ = np.cos(k), np.sin(k)
+        np.testing.assert_allclose(got.position[:, 0], pos[:, 0] + c * surge - s_ * sway, atol=1e-12)
+        np.testing.assert_allclose(got.position[:, 1], pos[:, 1] + s_ * surge + c * sway, atol=1e-12)
+
+
 def test_fastest_angular_frequency_ignores_zero_amplitudes():
     m = HarmonicMotion(roll=Harmonic(0.1, 9.0), pitch=Harmonic(0.05, 3.5), heave=Harmonic(0.0, 1.0))
     assert m.fastest_angular_frequency() == pytest.approx(2 * math.pi / 3.5, rel=1e-15)
