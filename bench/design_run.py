@@ -45,7 +45,6 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import tacan_core as core  # noqa: E402
 from tacan_core import PLATFORMS, SCENARIOS, observe, simulate, solve  # noqa: E402
 from tacan_core.earth.motion import attitude_at, scene  # noqa: E402
-from tacan_core.kinematics.frames import wrap_angle  # noqa: E402
 from tacan_core.sea.waves import IrregularMotion  # noqa: E402
 
 SC = SCENARIOS["frigate-ss5"]
@@ -139,10 +138,10 @@ def stages(repeat: int) -> dict[str, float]:
     ship_e, target_e = scene(SC.track, SC.motion, SC.target, te)
     cmd = np.ascontiguousarray(res.commanded)
     table = np.concatenate([cmd[:1], cmd[:1], cmd])
+    steps, crate, cacc = simulation._hold_steps(table, RATE_HZ)
+    crate, cacc = crate[2:], cacc[2:]                        # the setpoint's rates, per period
     setpoint = np.empty((3, e.size)).T
-    _kernels.first_order_hold(table, -2, 0, m, setpoint)
-    steps = wrap_angle(np.diff(table, axis=0))               # the setpoint's rates, per period
-    crate, cacc = steps[1:] * RATE_HZ, (steps[1:] - steps[:-1]) * RATE_HZ ** 2
+    _kernels.first_order_hold(table, steps, -2, 0, m, setpoint)
     state = lambda: core.servo.start(HEAVY.servo, setpoint[0], setpoint[1], dt)  # noqa: E731
     disc = core.servo._Discretised(HEAVY.servo, dt)
     sensed = core.ShipState(position=ship.position, heading=res.sensed[:, 3], roll=res.sensed[:, 0],
@@ -156,7 +155,7 @@ def stages(repeat: int) -> dict[str, float]:
         "command (angles, command.py)": best(lambda: core.command.command(SC.mast, sensed, target), repeat),
         f"sea at m = {m} x t: harmonic sum (the full-rate path)": best(lambda: scene(SC.track, SC.motion, SC.target, te), max(1, repeat // 3)),
         f"sea at m x t: Hermite from the sea and rates at t": best(lambda: scene(SC.track, simulation._hermite_motion(SC.motion, m, dt, te, e), SC.target, te), repeat),
-        "first-order hold at m x t (numba)": best(lambda: _kernels.first_order_hold(table, -2, 0, m, setpoint), repeat),
+        "first-order hold at m x t (numba)": best(lambda: _kernels.first_order_hold(table, steps, -2, 0, m, setpoint), repeat),
         "servo at m x t (numba)": best(lambda: core.servo.run(HEAVY.servo, setpoint, dt, state(), disc), repeat),
         "realisation at m x t (numba)": best(lambda: core.realisation.realise(SC.mast, ship_e, target_e, achieved.angles, output_every=m), repeat),
         "inhibit and summary at m x t": best(lambda: metrics.summarise(real.pointing_error, real.twist_error, metrics.inhibit(HEAVY.inhibit, te, real.pointing_error, metrics.start_inhibit()), achieved.rate, achieved.acceleration, crate, cacc, achieved, True, record=DURATION_S), repeat),

@@ -583,7 +583,7 @@ class _Chain:
         if self.controller_rate is None:
             sensed_ship, cmd = self._sense_and_command(times, k, ship_all, target_all)
             commanded_all = command_stage.stack(cmd)
-            crate_all = cacc_all = None
+            per_period = None
             held = {"azimuth": cmd.azimuth[out], "elevation": cmd.elevation[out],
                     "platform_centre": cmd.platform_centre[out],
                     "zenith": cmd.flags.zenith[out], "gimbal_lock": cmd.flags.gimbal_lock[out],
@@ -591,7 +591,7 @@ class _Chain:
                         [np.asarray(getattr(sensed_ship, n))[out]
                          for n in ("roll", "pitch", "yaw", "heading")]).T}
         else:                                                   # a controller of its own rate
-            commanded_all, crate_all, outputs, held = self._controller(k, out)
+            commanded_all, per_period, outputs, held = self._controller(k, out)
         if first:
             self.history = commanded_all[:pre]
             if self.servo is not None:
@@ -601,11 +601,11 @@ class _Chain:
         commanded = commanded_all[sl]
         ship = _ship_slice(ship_all, sl) if pre else ship_all
         target_t = target_all[sl]
-        if crate_all is None:
+        if per_period is None:
             crate, cacc = command_stage.commanded_rates(self.history, commanded, self.dt)
             outputs = None
         else:           # per controller period (their peaks are those of every sample)
-            crate, cacc = crate_all
+            crate, cacc = per_period
         self.history = np.concatenate([self.history, commanded[-2:]])[-2:]
         servo_out = None
         if self.servo is not None:                                                  # servo
@@ -683,15 +683,10 @@ class _Chain:
                                              for key in new}
         from .platform._kernels import first_order_hold
 
+        steps, crate, cacc = _hold_steps(done["c"], self.controller_rate)
         setpoint = np.empty((3, e.size)).T                       # an (N, 3) view
-        first_order_hold(np.ascontiguousarray(done["c"]), int(done["j"][0]), int(e[0]), n,
-                         setpoint)
-        # The setpoint's rate and acceleration are constant over each controller period:
-        # per row of the table, not per evaluation sample.
-        steps = wrap_angle(np.diff(done["c"], axis=0))          # step of row r: steps[r − 1]
-        fc = self.controller_rate
-        crate = np.concatenate([np.full((1, 3), np.nan), steps * fc])
-        cacc = np.concatenate([np.full((2, 3), np.nan), (steps[1:] - steps[:-1]) * fc ** 2])
+        first_order_hold(np.ascontiguousarray(done["c"]), steps, int(done["j"][0]), int(e[0]),
+                         n, setpoint)
         self.controller = {key: v[-3:] for key, v in done.items()}
         j0 = done["j"][0]
         row = np.floor_divide(e[out], n) - j0                    # row of c[j] in the table
@@ -702,6 +697,16 @@ class _Chain:
         # samples, n to a row), for the summary's peaks, and their values at the outputs.
         rows = slice(int(e[out.start]) // n - j0, int(e[-1]) // n - j0 + 1)
         return setpoint, (crate[rows], cacc[rows]), (crate[row], cacc[row]), held
+
+
+def _hold_steps(c: np.ndarray, fc: float):
+    """The controller's first-order hold per row of its table ``c`` (R, 3) of samples
+    [rad] at ``fc`` [Hz]: ``(steps, rate, acceleration)``, each (R, 3), steps[r] =
+    wrap(c[r] − c[r−1]), rate = steps f_c and acceleration (steps[r] − steps[r−1]) f_c²,
+    which hold over the whole period the row starts (NaN where a row has no predecessor)."""
+    steps = np.full(c.shape, np.nan)
+    steps[1:] = wrap_angle(np.diff(c, axis=0))
+    return steps, steps * fc, np.diff(steps, axis=0, prepend=np.nan) * fc ** 2
 
 
 def simulate(mast: Mast, track: ShipTrack, motion: HarmonicMotion, target: Target,

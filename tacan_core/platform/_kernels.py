@@ -239,16 +239,12 @@ def _wrap_remainder(x):
 
 
 @njit(cache=True, nogil=True)
-def first_order_hold(c, j0, e0, n, setpoint):
+def first_order_hold(c, steps, j0, e0, n, setpoint):
     """The controller's setpoint at the evaluation samples e = e0, e0 + 1, .. (``simulation
     ._Chain._controller`` describes it): at e = j n + i (0 <= i < n) it is
-    wrap(c[j−1] + (i / n) wrap(c[j] − c[j−1])). ``c`` (R, 3): the controller samples j0,
-    j0 + 1, ..; ``setpoint`` (N, 3), any layout. (Its rate and acceleration are constant
-    over each period: ``_controller`` takes them per row.)"""
-    steps = np.full((c.shape[0], 3), np.nan)      # steps[r] = wrap(c[r] − c[r−1]), r >= 1
-    for r in range(1, c.shape[0]):
-        for a in range(3):
-            steps[r, a] = _wrap_remainder(c[r, a] - c[r - 1, a])
+    wrap(c[j−1] + (i / n) steps[j]). ``c`` (R, 3): the controller samples j0, j0 + 1, ..;
+    ``steps`` (R, 3): steps[r] = wrap(c[r] − c[r−1]) (``simulation._hold_steps``);
+    ``setpoint`` (N, 3), any layout."""
     for a in range(3):
         r = e0 // n - j0                          # e = (r + j0) n + i
         i = e0 - (r + j0) * n
@@ -460,7 +456,7 @@ def warm_up() -> None:
         backward_differences(np.zeros((2, 3)), layout, 0.01, np.zeros((3, 2)).T,
                              np.zeros((3, 2)).T)
     hold = np.zeros((3, 2)).T
-    first_order_hold(np.zeros((3, 3)), 0, 4, 2, hold)
+    first_order_hold(np.zeros((3, 3)), np.zeros((3, 3)), 0, 4, 2, hold)
     inhibit_run(np.zeros(2), np.zeros(2), 1.0, 0.5, 0.1, np.array([1.0, np.nan]),
                 np.zeros(2, dtype=np.bool_))
     view_run(*(np.zeros(1) for _ in range(10)), np.ones((1, 3)), np.zeros((6, 1)))
